@@ -1,0 +1,57 @@
+# Two commands do all the set-up: `make run` and `make test`. Each sets up only what is
+# missing (venv from the lock file, colcon build, env.sh), so a second call is quick.
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON ?= python3
+VENV := .venv
+STAMPS := .stamps
+# Everything colcon builds from: a change to any of these rebuilds, nothing else does.
+SOURCES := $(shell find src config -path '*/__pycache__' -prune -o -type f -print 2>/dev/null)
+PYTEST_ARGS ?=
+
+.PHONY: help setup run test bench lock clean distclean
+
+help:
+	@echo 'make run    set up what is missing, then run the field-test sweep (MCAP + Rerun)'
+	@echo 'make test   set up what is missing, then run the test suite'
+	@echo 'make bench  run the benchmarks (docs/performance.md)'
+	@echo 'make lock   regenerate requirements.lock from requirements.in'
+
+setup: $(STAMPS)/build env.sh
+
+$(STAMPS)/venv: requirements.lock
+	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps \
+	  -r requirements.lock
+	@mkdir -p $(STAMPS) && touch $@
+
+env.sh: tools/write_env.sh
+	tools/write_env.sh
+
+$(STAMPS)/build: $(STAMPS)/venv env.sh $(SOURCES)
+	tools/build.sh
+	@touch $@
+
+test: setup
+	. ./env.sh && python -m pytest $(PYTEST_ARGS)
+
+run: setup
+	. ./env.sh && python tools/run_field_test.py
+
+bench: setup
+	. ./env.sh && for b in benchmarks/bench_*.py; do echo "== $$b"; python "$$b"; done
+
+lock:
+	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	@mkdir -p $(STAMPS)
+	$(VENV)/bin/python -m pip install --quiet --dry-run --ignore-installed \
+	  --report $(STAMPS)/pip-report.json -r requirements.in
+	$(VENV)/bin/python tools/make_lock.py $(STAMPS)/pip-report.json > requirements.lock
+
+clean:
+	rm -rf build install log $(STAMPS)/build env.sh
+
+distclean: clean
+	rm -rf $(VENV) $(STAMPS)

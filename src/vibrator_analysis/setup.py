@@ -1,0 +1,30 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'vibrator_analysis'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='vibrator_sim maintainers',
+    maintainer_email='vibrator-sim@example.com',
+    description='Nonlinear analysis of the vibroseis simulator: jumps, Poincare sections, '
+                'bifurcation and chaos, the live analysis node, the Rerun bridge and offline tools.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'analysis = vibrator_analysis.nodes.analysis:main',
+            'rerun_bridge = vibrator_analysis.nodes.rerun_bridge:main',
+            'vibrator-analysis = vibrator_analysis.cli:main',
+        ],
+    },
+)

@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.16)
+project(vibrator_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+find_package(std_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/AccelerometerBlock.msg"
+  "msg/ContactModel.msg"
+  "msg/DriveBlock.msg"
+  "msg/FrequencyResponse.msg"
+  "msg/JumpEvent.msg"
+  "msg/PoincareSection.msg"
+  "msg/SweepQC.msg"
+  "msg/VibratorEvent.msg"
+  "msg/VibratorState.msg"
+  "srv/RecomputeContactModel.srv"
+  "srv/StartSweep.srv"
+  "srv/StopSweep.srv"
+  DEPENDENCIES builtin_interfaces std_msgs
+)
+
+# Drops include dirs of imported targets that do not exist (PyPI wheels); no-op on a ROS install.
+include(cmake/drop_missing_include_dirs.cmake)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

@@ -1,0 +1,192 @@
+"""A small launcher for the graph description ``launch/*.launch.yaml``.
+
+``ros2 launch`` is not installable on every machine that runs this project, so this
+launcher reads the same YAML launch file and starts the same executables with the same
+parameters. It understands the subset of the ROS 2 YAML launch format the project uses:
+
+- ``arg`` with ``name`` and ``default``; override with ``name:=value`` on the command line;
+- ``node`` with ``pkg``, ``exec``, ``name``, ``namespace``, ``param`` (``from: file`` or
+  ``name``/``value``), ``remap`` (``from``/``to``), ``args`` and ``on_exit: shutdown``;
+- substitutions ``$(var NAME)``, ``$(env NAME)``, ``$(env NAME DEFAULT)`` and
+  ``$(find-pkg-share PKG)``.
+
+Anything else is an error, rather than being silently ignored. SIGINT or SIGTERM stops all
+nodes with SIGINT, waits, and escalates to SIGTERM and SIGKILL only for nodes that hang.
+"""
+import argparse
+import os
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import time
+
+import yaml
+
+_SUBST = re.compile(r'\$\((\S+?)(?:\s+([^)]*))?\)')
+STOP_TIMEOUT = 10.0  # s, per escalation step
+
+
+class LaunchError(ValueError):
+    pass
+
+
+def _find_pkg_prefix(pkg):
+    from ament_index_python.packages import get_package_prefix
+    try:
+        return get_package_prefix(pkg)
+    except LookupError as e:
+        raise LaunchError(f'package {pkg!r} not found in the ament index '
+                          f'(AMENT_PREFIX_PATH={os.environ.get("AMENT_PREFIX_PATH", "")})') from e
+
+
+def substitute(text, variables):
+    """Expand the launch substitutions in ``text``."""
+    def expand(m):
+        kind, arg = m.group(1), (m.group(2) or '').strip()
+        if kind == 'var':
+            if arg not in variables:
+                raise LaunchError(f'undefined launch argument {arg!r}')
+            return str(variables[arg])
+        if kind == 'env':
+            name, _, default = arg.partition(' ')
+            if name in os.environ:
+                return os.environ[name]
+            if default:
+                return default
+            raise LaunchError(f'environment variable {name!r} is not set')
+        if kind == 'find-pkg-share':
+            return os.path.join(_find_pkg_prefix(arg), 'share', arg)
+        raise LaunchError(f'unsupported substitution $({kind} ...)')
+    return _SUBST.sub(expand, str(text))
+
+
+def parse_launch(path, overrides=None):
+    """Return ``(variables, nodes)``; each node is a dict with its command line and options."""
+    with open(path, encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    if not isinstance(doc, dict) or 'launch' not in doc:
+        raise LaunchError(f'{path}: expected a top-level "launch:" list')
+    overrides = dict(overrides or {})
+    variables, nodes = {}, []
+    for entry in doc['launch']:
+        (kind, body), = entry.items()
+        if kind == 'arg':
+            name = body['name']
+            variables[name] = (overrides.pop(name) if name in overrides
+                               else substitute(body.get('default', ''), variables))
+        elif kind == 'node':
+            nodes.append(_node_command(body, variables))
+        else:
+            raise LaunchError(f'{path}: unsupported launch action {kind!r}')
+    if overrides:
+        raise LaunchError(f'unknown launch arguments: {", ".join(sorted(overrides))}')
+    return variables, nodes
+
+
+def _node_command(body, variables):
+    known = {'pkg', 'exec', 'name', 'namespace', 'param', 'remap', 'args', 'on_exit', 'output'}
+    unknown = set(body) - known
+    if unknown:
+        raise LaunchError(f'node {body.get("name")!r}: unsupported keys {sorted(unknown)}')
+    pkg, exe = body['pkg'], body['exec']
+    path = os.path.join(_find_pkg_prefix(pkg), 'lib', pkg, exe)
+    if not os.access(path, os.X_OK):
+        raise LaunchError(f'executable {path} not found')
+    cmd = [path] + shlex.split(substitute(body.get('args', ''), variables))
+    ros = ['--ros-args']
+    if 'name' in body:
+        ros += ['-r', f'__node:={substitute(body["name"], variables)}']
+    if 'namespace' in body:
+        ros += ['-r', f'__ns:={substitute(body["namespace"], variables)}']
+    for p in body.get('param', []):
+        if 'from' in p:
+            ros += ['--params-file', substitute(p['from'], variables)]
+        else:
+            ros += ['-p', f'{p["name"]}:={substitute(p["value"], variables)}']
+    for r in body.get('remap', []):
+        ros += ['-r', f'{substitute(r["from"], variables)}:={substitute(r["to"], variables)}']
+    on_exit = body.get('on_exit', '')
+    if on_exit not in ('', 'shutdown'):
+        raise LaunchError(f'node {body.get("name")!r}: unsupported on_exit {on_exit!r}')
+    return {'name': body.get('name', exe), 'cmd': cmd + ros, 'shutdown_on_exit': bool(on_exit)}
+
+
+def _stop(procs):
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [p for p in procs.values() if p.poll() is None]
+        for p in alive:
+            p.send_signal(sig)
+        deadline = time.monotonic() + STOP_TIMEOUT
+        for p in alive:
+            try:
+                p.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+        if all(p.poll() is not None for p in procs.values()):
+            return
+
+
+def launch(path, overrides=None, log=print):
+    """Start every node of the launch file; return the worst exit code when all have ended."""
+    _, nodes = parse_launch(path, overrides)
+    stop_requested = []
+
+    def request_stop(signum, frame):
+        stop_requested.append(signum)
+
+    old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    procs = {}
+    try:
+        for node in nodes:
+            log(f'[launch] starting {node["name"]}: {shlex.join(node["cmd"])}')
+            # Own process group: a terminal's Ctrl-C reaches the launcher only, which then
+            # stops the nodes in order instead of all of them racing.
+            procs[node['name']] = subprocess.Popen(node['cmd'], start_new_session=True)
+        shutdown_names = {n['name'] for n in nodes if n['shutdown_on_exit']}
+        while not stop_requested:
+            ended = {name for name, p in procs.items() if p.poll() is not None}
+            if ended & shutdown_names or ended == set(procs):
+                break
+            time.sleep(0.1)
+    finally:
+        _stop(procs)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+    codes = {name: p.returncode for name, p in procs.items()}
+    for name, code in codes.items():
+        log(f'[launch] {name} exited with code {code}')
+    return max((abs(c) for c in codes.values()), default=0)
+
+
+def default_launch_file():
+    from ament_index_python.packages import get_package_share_directory
+    return os.path.join(get_package_share_directory('vibrator_sim'), 'launch',
+                        'vibrator_graph.launch.yaml')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        description='Start the graph of a ROS 2 YAML launch file (a ros2 launch stand-in).')
+    parser.add_argument('launch_file', nargs='?', help='default: vibrator_graph.launch.yaml')
+    parser.add_argument('arguments', nargs='*', metavar='name:=value')
+    args = parser.parse_args(argv)
+    items = ([args.launch_file] if args.launch_file and ':=' in args.launch_file else []) \
+        + args.arguments
+    path = None if (args.launch_file is None or ':=' in args.launch_file) else args.launch_file
+    overrides = {}
+    for item in items:
+        name, sep, value = item.partition(':=')
+        if not sep:
+            parser.error(f'expected name:=value, got {item!r}')
+        overrides[name] = value
+    try:
+        return launch(path or default_launch_file(), overrides)
+    except LaunchError as e:
+        print(f'[launch] error: {e}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

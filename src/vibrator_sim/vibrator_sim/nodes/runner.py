@@ -1,0 +1,50 @@
+"""The ``main()`` of every node: init, spin, and a clean shutdown on SIGINT or SIGTERM."""
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from vibrator_sim.params import ParameterRangeError
+
+EXIT_BAD_PARAMETER = 2
+SPIN_PERIOD = 0.1  # s
+
+
+def run_node(node_class, args=None, executor_class=SingleThreadedExecutor):
+    """Create ``node_class()``, spin it until shutdown, and return the exit code.
+
+    SIGINT and SIGTERM both end the spin (rclpy raises ``KeyboardInterrupt`` or
+    ``ExternalShutdownException``); the node's ``close()`` then runs, so files are finished,
+    and the exit code is 0. An invalid parameter stops the node before it spins, with the
+    reason on stderr and exit code 2.
+    """
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        executor = executor_class()
+        node = node_class()
+        executor.add_node(node)
+        # Not executor.spin(): a SIGTERM that lands between the executor's set-up and its
+        # first wait is not always woken up (seen with rclpy 7.1.6), and the node then hangs.
+        # A bounded wait re-checks the context, so shutdown takes at most SPIN_PERIOD.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterRangeError as e:
+        print(f'[{node_class.__name__}] refusing to start: {e}', file=sys.stderr, flush=True)
+        code = EXIT_BAD_PARAMETER
+    except Exception:
+        # A SIGTERM during start-up shuts the context down under our feet, and rclpy then
+        # fails to create the next entity. That is a requested shutdown, not a crash.
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

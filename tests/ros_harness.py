@@ -1,0 +1,101 @@
+"""Helpers for tests that run ROS 2: isolated domains, waiting on conditions, node processes.
+
+Nothing here sleeps for a fixed time to synchronise: every wait polls a condition and has a
+timeout, and a timeout fails the test with what was being waited for.
+"""
+import itertools
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+
+_DOMAIN_IDS = itertools.cycle(range(1 + os.getpid() % 50, 102))
+POLL = 0.02  # s, between two looks at a condition
+
+
+def next_domain_id():
+    """A ROS_DOMAIN_ID for one test: 1..101 (IDs above 232 fail, and 0 is everyone's)."""
+    return next(_DOMAIN_IDS)
+
+
+def wait_for(predicate, timeout, what='condition'):
+    """Poll ``predicate()`` until it is true; raise ``TimeoutError`` after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise TimeoutError(f'timed out after {timeout} s waiting for {what}')
+        time.sleep(POLL)
+
+
+def spin_until(executor, predicate, timeout, what='condition'):
+    """Spin ``executor`` until ``predicate()`` is true; raise ``TimeoutError`` on timeout."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f'timed out after {timeout} s waiting for {what}')
+        executor.spin_once(timeout_sec=POLL)
+    return True
+
+
+def install_prefix(pkg):
+    from ament_index_python.packages import get_package_prefix
+    return get_package_prefix(pkg)
+
+
+def executable(pkg, exe):
+    """Path of ``exe`` in ``install/<pkg>/lib/<pkg>/``, where ``ros2 run`` looks."""
+    return os.path.join(install_prefix(pkg), 'lib', pkg, exe)
+
+
+class NodeProcess:
+    """An installed executable run as ``ros2 run`` would, in its own process group."""
+
+    def __init__(self, pkg, exe, args=(), env=None, cwd=None):
+        self.cmd = [executable(pkg, exe), *args]
+        self._lines = []
+        self._lock = threading.Lock()
+        self.proc = subprocess.Popen(
+            self.cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+            env=env, cwd=cwd, start_new_session=True)
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            with self._lock:
+                self._lines.append(line)
+
+    @property
+    def output(self):
+        with self._lock:
+            return ''.join(self._lines)
+
+    def wait_for_output(self, pattern, timeout):
+        regex = re.compile(pattern)
+        return wait_for(lambda: regex.search(self.output) or self.proc.poll() is not None,
+                        timeout, f'{pattern!r} in the output of {self.cmd[0]}')
+
+    def stop(self, sig=signal.SIGINT, timeout=5.0):
+        """Send ``sig`` to the process only, and return its exit code (``None`` on timeout)."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            code = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            code = None
+        self._reader.join(timeout=2)
+        return code
+
+    def kill(self):
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.proc.wait(5)
+        self._reader.join(timeout=2)

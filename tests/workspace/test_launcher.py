@@ -1,0 +1,62 @@
+"""The project's launcher reads the installed launch file, the same one `ros2 launch` reads."""
+import os
+import signal
+
+import pytest
+
+from ros_harness import NodeProcess, spin_until
+from vibrator_sim import launcher
+
+
+def installed_launch_file():
+    return launcher.default_launch_file()
+
+
+def test_launch_file_starts_every_node_with_its_params_files():
+    variables, nodes = launcher.parse_launch(installed_launch_file())
+    assert {n['name'] for n in nodes} == {'ground_model', 'simulator', 'sweep_generator',
+                                          'analysis', 'recorder', 'rerun_bridge'}
+    for node in nodes:
+        assert os.access(node['cmd'][0], os.X_OK)
+        files = [node['cmd'][i + 1] for i, a in enumerate(node['cmd']) if a == '--params-file']
+        assert files, node['name']
+        for f in files:
+            assert os.path.isfile(f), f
+        assert f"__node:={node['name']}" in node['cmd']
+
+
+def test_arguments_override_defaults_and_unknown_ones_fail():
+    variables, nodes = launcher.parse_launch(installed_launch_file(), {'output_dir': '/tmp/x'})
+    assert variables['output_dir'] == '/tmp/x'
+    recorder = next(n for n in nodes if n['name'] == 'recorder')
+    assert 'output_dir:=/tmp/x' in recorder['cmd']
+    with pytest.raises(launcher.LaunchError, match='unknown launch arguments: nope'):
+        launcher.parse_launch(installed_launch_file(), {'nope': '1'})
+
+
+def test_unsupported_constructs_are_errors(tmp_path):
+    bad = tmp_path / 'bad.launch.yaml'
+    bad.write_text('launch:\n- include:\n    file: x\n')
+    with pytest.raises(launcher.LaunchError, match='unsupported launch action'):
+        launcher.parse_launch(str(bad))
+    bad.write_text('launch:\n- node:\n    pkg: vibrator_sim\n    exec: simulator\n'
+                   '    args: $(command ls)\n')
+    with pytest.raises(launcher.LaunchError, match='unsupported substitution'):
+        launcher.parse_launch(str(bad))
+
+
+@pytest.mark.ros
+def test_launcher_runs_the_graph_and_stops_it(ros_domain, make_node, ros_executor, tmp_path):
+    proc = NodeProcess('vibrator_sim', 'launch_graph', [f'output_dir:={tmp_path}'],
+                       env=dict(os.environ), cwd=tmp_path)
+    try:
+        probe = make_node('probe')
+        expected = {'ground_model', 'simulator', 'sweep_generator', 'analysis', 'recorder',
+                    'rerun_bridge'}
+        spin_until(ros_executor, lambda: expected <= set(probe.get_node_names()), 30.0,
+                   'every node of the launch file in the graph')
+        code = proc.stop(signal.SIGINT, timeout=15.0)
+        assert code == 0, proc.output
+        assert proc.output.count('exited with code 0') == len(expected), proc.output
+    finally:
+        proc.kill()

@@ -1,0 +1,62 @@
+"""Each installed executable starts, joins the graph with its parameters, and stops cleanly."""
+import signal
+
+import pytest
+
+from ros_harness import spin_until
+from vibrator_sim.params.schemas import NODES
+
+pytestmark = pytest.mark.ros
+
+EXECUTABLES = [('vibrator_sim', 'ground_model'), ('vibrator_sim', 'simulator'),
+               ('vibrator_sim', 'sweep_generator'), ('vibrator_sim', 'recorder'),
+               ('vibrator_analysis', 'analysis'), ('vibrator_analysis', 'rerun_bridge')]
+STARTUP_TIMEOUT = 20.0  # s: discovery of a late joiner alone can take 2.7 s here
+STOP_TIMEOUT = 5.0  # s, the issue's bound
+
+
+def list_parameters(executor, node, target):
+    from rcl_interfaces.srv import ListParameters
+    client = node.create_client(ListParameters, f'/{target}/list_parameters')
+    spin_until(executor, lambda: client.service_is_ready(), STARTUP_TIMEOUT,
+               f'/{target}/list_parameters')
+    future = client.call_async(ListParameters.Request())
+    spin_until(executor, future.done, STARTUP_TIMEOUT, 'the parameter list')
+    node.destroy_client(client)
+    return set(future.result().result.names)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('pkg,exe', EXECUTABLES, ids=[e for _, e in EXECUTABLES])
+def test_starts_joins_graph_and_stops(pkg, exe, sig, make_node, ros_executor, node_process,
+                                      tmp_path):
+    proc = node_process(pkg, exe, ['--ros-args', '-p', f'use_sim_time:=false'])
+    probe = make_node('probe')
+    spin_until(ros_executor, lambda: exe in probe.get_node_names(), STARTUP_TIMEOUT,
+               f'{exe} in the ROS graph')
+    names = list_parameters(ros_executor, probe, exe)
+    declared = {s.name for s in NODES[exe][0]}
+    assert declared <= names, f'undeclared: {sorted(declared - names)}'
+    code = proc.stop(sig, timeout=STOP_TIMEOUT)
+    assert code == 0, f'{exe} exit code {code} after {sig!r}\n{proc.output}'
+
+
+@pytest.mark.parametrize('exe,yaml_text,name,fragment', [
+    ('simulator', 'simulator:\n  ros__parameters:\n    internal_rate: 50.0\n',
+     'internal_rate', '[500, 200000] Hz'),
+    ('simulator', '/**:\n  ros__parameters:\n    plant:\n      m2: -1923.0\n',
+     'plant.m2', '(0, inf) kg'),
+    ('ground_model', 'ground_model:\n  ros__parameters:\n    surface:\n      D: 3.2\n',
+     'surface.D', '(2, 3)'),
+    ('sweep_generator', 'sweep_generator:\n  ros__parameters:\n    sweep:\n      type: chirp\n',
+     'sweep.type', "'linear'"),
+])
+def test_out_of_range_parameter_refuses_to_start(exe, yaml_text, name, fragment, node_process,
+                                                 tmp_path):
+    params = tmp_path / 'bad.yaml'
+    params.write_text(yaml_text)
+    proc = node_process('vibrator_sim', exe, ['--ros-args', '--params-file', str(params)])
+    code = proc.proc.wait(STARTUP_TIMEOUT)
+    proc.stop()
+    assert code not in (0, None)
+    assert f"'{name}'" in proc.output and fragment in proc.output, proc.output
