@@ -10,6 +10,8 @@ import sys
 
 # command name -> (module, one-line help). Keep sorted.
 COMMANDS = {
+    'free-vibration': ('vibrator_analysis.commands.free_vibration',
+                       'Undamped free vibration versus initial displacement (paper Fig. 8)'),
     'mcap-recover': ('vibrator_analysis.commands.mcap_recover',
                      'Recover the complete chunks of a killed MCAP recording into a new bag'),
 }
