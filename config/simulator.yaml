@@ -17,7 +17,7 @@ simulator:
     contact_update: between_sweeps   # immediate | between_sweeps
     accelerometer:
       sample_rate: 2000.0     # Hz, must divide internal_rate
-      range: 490.0            # m/s^2 (50 g), see docs
+      range: 490.3325         # m/s^2, 50 g (sensors/accelerometer.py explains)
       noise_density: 0.001    # (m/s^2)/sqrt(Hz)
       sensitivity_error: 0.0
       bias: 0.0               # m/s^2

@@ -20,5 +20,10 @@ sweep_generator:
     repeat_count: 1
     listen_time: 2.0          # s
     autostart: true
+    autostart_wait_for: simulator   # start when the simulator listens
     replay:
-      file: ""
+      file: ""                # .csv (t, force) or .mcap / bag directory with DriveBlocks
+      topic: /drive
+    lead_time: 0.1            # s
+    lookahead: 0.1            # s
+    exit_when_done: false

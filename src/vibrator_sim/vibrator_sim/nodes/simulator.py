@@ -1,21 +1,323 @@
-"""Real-time TDOF vibrator simulator."""
-from rclpy.node import Node
+"""Real-time TDOF vibrator simulator: the stand-in a vibrator controller drives.
 
+Drive in, accelerometers and states out:
+
+- subscribes ``drive`` (vibrator_msgs/DriveBlock) and ``contact_model`` (latched ContactModel);
+- publishes ``vibrator_state`` (VibratorState blocks), ``accelerometer/{reaction_mass,baseplate}``
+  (AccelerometerBlock, every sensor sample), ``imu/{reaction_mass,baseplate}`` (sensor_msgs/Imu,
+  every ``accelerometer.imu_decimation``-th sample), ``vibrator_events``, ``/diagnostics`` and,
+  in ``sim_time`` mode, ``/clock``.
+
+Clock modes: ``real_time`` paces the integration to the wall clock and reports its jitter and
+any lag; ``sim_time`` advances in lock-step with the drive (only as far as drive samples exist)
+and publishes ``/clock``, so the same drive always gives bit-identical outputs. The numerics
+are :class:`vibrator_sim.realtime.engine.SimulationEngine`.
+"""
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
+from rclpy.clock import Clock as RosClock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu
+from vibrator_msgs.msg import (AccelerometerBlock, ContactModel, DriveBlock, VibratorEvent,
+                               VibratorState)
+
+from vibrator_sim.dynamics import stepper as rt
+from vibrator_sim.dynamics.params import dimensional_from_field_test
+from vibrator_sim.nodes.conversions import from_time, plant_values, to_time
 from vibrator_sim.nodes.node_params import declare_node_parameters
 from vibrator_sim.nodes.runner import run_node
+from vibrator_sim.realtime.engine import SimulationEngine
+from vibrator_sim.realtime.health import JitterStats
 
 NODE_NAME = 'simulator'
+TOPIC_DRIVE = 'drive'
+TOPIC_CONTACT = 'contact_model'
+TOPIC_STATE = 'vibrator_state'
+TOPIC_ACCEL = {'reaction_mass': 'accelerometer/reaction_mass',
+               'baseplate': 'accelerometer/baseplate'}
+TOPIC_IMU = {'reaction_mass': 'imu/reaction_mass', 'baseplate': 'imu/baseplate'}
+TOPIC_EVENTS = 'vibrator_events'
+TOPIC_DIAGNOSTICS = '/diagnostics'
+TOPIC_CLOCK = '/clock'
+
+QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+                      reliability=ReliabilityPolicy.RELIABLE)
+QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+DIAGNOSTICS_PERIOD = 1.0   # s
+SIM_TIME_TICK = 0.001      # s of wall time between sim_time work slices
+SIM_TIME_SLICE = 0.02      # s of wall time spent stepping per slice at most
+STEADY = RosClock(clock_type=ClockType.STEADY_TIME)
+BEHIND_LIMIT_BLOCKS = 2    # real_time: lag beyond this many blocks is reported as behind
 
 
 class SimulatorNode(Node):
 
     def __init__(self):
         super().__init__(NODE_NAME)
-        self.params = declare_node_parameters(self, NODE_NAME)
-        self.get_logger().info('Real-time TDOF vibrator simulator; %d parameters declared' % len(self.params))
+        self.params = p = declare_node_parameters(self, NODE_NAME, cross_check=_check_rates)
+        self.plant = dimensional_from_field_test(plant_values(p))
+        self.sim_time = p['clock_mode'] == 'sim_time'
+        self.engine = SimulationEngine(
+            self.plant, model=p['model'], rate_hz=p['internal_rate'], substeps=p['substeps'],
+            state_rate=p['state.sample_rate'], stroke=p['limits.stroke'],
+            gap_policy=p['drive.gap_policy'], max_force=p['drive.max_force'],
+            accel={'sample_rate': p['accelerometer.sample_rate'], 'range': p['accelerometer.range'],
+                   'noise_density': p['accelerometer.noise_density'],
+                   'sensitivity_error': p['accelerometer.sensitivity_error'],
+                   'bias': p['accelerometer.bias'], 'seed': p['accelerometer.seed']})
+        self.block_n = max(1, int(round(p['state.block_period'] * p['internal_rate'])))
+        self._warm_up()
+        self.pending_plant = None
+        self.jitter = JitterStats()
+        self.behind_blocks = 0
+        self.overruns = 0
+        self.clipped = {'reaction_mass': 0, 'baseplate': 0}
+        self.origin = None  # ROS time [s] of internal index 0 (real_time mode)
 
-    def close(self):
-        pass
+        self.pub_state = self.create_publisher(VibratorState, TOPIC_STATE, QOS_DATA)
+        self.pub_accel = {k: self.create_publisher(AccelerometerBlock, t, QOS_DATA)
+                          for k, t in TOPIC_ACCEL.items()}
+        self.pub_imu = {k: self.create_publisher(Imu, t, QOS_DATA) for k, t in TOPIC_IMU.items()}
+        self.pub_events = self.create_publisher(VibratorEvent, TOPIC_EVENTS, QOS_DATA)
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
+        self.pub_clock = (self.create_publisher(Clock, TOPIC_CLOCK, 10) if self.sim_time
+                          else None)
+        self.create_subscription(DriveBlock, TOPIC_DRIVE, self.drive_callback, QOS_DATA)
+        self.create_subscription(ContactModel, TOPIC_CONTACT, self.contact_callback,
+                                 QOS_LATCHED)
+
+        if self.sim_time:
+            self.wall_start = None
+            self.create_timer(SIM_TIME_TICK, self.sim_time_callback, clock=STEADY)
+        else:
+            self.create_timer(p['state.block_period'], self.real_time_callback)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.diagnostics_callback, clock=STEADY)
+        self.get_logger().info(
+            f"TDOF vibrator simulator: model {p['model']}, {p['internal_rate']:g} Hz x "
+            f"{p['substeps']} substeps, clock {p['clock_mode']}, zs2 = {self.plant.zs2:.6g} m, "
+            f'omega_s = {self.plant.omega_s:.6g} rad/s, Ft = {self.plant.Ft:.6g} N')
+
+    def _warm_up(self):
+        # Compile (or load from numba's cache) the kernels before the first real block, so
+        # that real-time mode does not start with a long overrun.
+        scratch = SimulationEngine(self.plant, model=self.params['model'],
+                                   rate_hz=self.engine.rate, state_rate=self.engine.rate)
+        scratch.step(2)
+
+    # --- inputs ---------------------------------------------------------------------------
+
+    def drive_callback(self, msg):
+        t0 = from_time(msg.first_sample_time)
+        if not self.sim_time:
+            if self.origin is None:
+                self.origin = self._now()
+            t0 -= self.origin
+        n = len(msg.force)
+        if (len(msg.frequency) not in (0, n)) or (len(msg.phase) not in (0, n)):
+            result = self.engine.buffer._reject(
+                f'shape: frequency/phase length {len(msg.frequency)}/{len(msg.phase)} '
+                f'!= force length {n}')
+        else:
+            result = self.engine.submit(
+                t0, msg.sample_rate, np.asarray(msg.force), sweep_id=msg.sweep_id,
+                ends_stream=msg.status in (DriveBlock.STATUS_END, DriveBlock.STATUS_IDLE),
+                first_sample_index=msg.first_sample_index)
+        if not result.accepted:
+            self.get_logger().warning(f'rejected DriveBlock (sweep {msg.sweep_id}, index '
+                                      f'{msg.first_sample_index}): {result.reason}',
+                                      throttle_duration_sec=1.0)
+            self._publish_event(VibratorEvent.INPUT_REJECTED, self.engine.index, 0.0, 0.0,
+                                result.reason)
+        elif result.late_samples:
+            self.get_logger().warning(f'DriveBlock {msg.first_sample_index} arrived late: '
+                                      f'{result.late_samples} samples dropped',
+                                      throttle_duration_sec=1.0)
+
+    def contact_callback(self, msg):
+        try:
+            plant = self.plant.replace(k=msg.k, n=msg.n)
+        except ValueError as e:
+            self.get_logger().error(f'ignoring ContactModel: {e}')
+            return
+        self.pending_plant = plant
+        self.get_logger().info(f'contact model received: k = {msg.k:.6g} N/m^n, n = {msg.n:.6g} '
+                               f'({msg.method}); applied {self.params["contact_update"]}')
+
+    def _apply_pending_plant(self):
+        if self.pending_plant is None:
+            return
+        if self.params['contact_update'] == 'between_sweeps' and self.engine.buffer.active:
+            return
+        self.plant, self.pending_plant = self.pending_plant, None
+        self.engine.set_plant(self.plant)
+        detail = (f'contact model applied: k = {self.plant.k:.6g} N/m^n, n = {self.plant.n:.6g}, '
+                  f'zs2 = {self.plant.zs2:.6g} m, omega_s = {self.plant.omega_s:.6g} rad/s')
+        self.get_logger().info(detail)
+        self._publish_event(VibratorEvent.PARAMETERS_CHANGED, self.engine.index, 0.0, 0.0,
+                            detail)
+
+    # --- stepping -------------------------------------------------------------------------
+
+    def _now(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def real_time_callback(self):
+        now = self._now()
+        if self.origin is None:
+            self.origin = now
+        due = int(math.floor((now - self.origin) * self.engine.rate))
+        lag_blocks = (due - self.engine.index) // self.block_n
+        if lag_blocks > BEHIND_LIMIT_BLOCKS:
+            self.behind_blocks += lag_blocks - 1
+            self.get_logger().warning(
+                f'falling behind real time by {lag_blocks} blocks '
+                f'({lag_blocks * self.block_n / self.engine.rate * 1e3:.1f} ms): catching up',
+                throttle_duration_sec=1.0)
+        while self.engine.index + self.block_n <= due:
+            self._step_and_publish()
+            ideal = self.origin + self.engine.index / self.engine.rate
+            self.jitter.add(self._now() - ideal)
+            if self.engine.index + self.block_n <= due:
+                self.overruns += 1
+
+    def sim_time_callback(self):
+        import time
+        wall = time.monotonic()
+        if self.wall_start is None:
+            self.wall_start = wall
+        rtf = self.params['real_time_factor']
+        deadline = wall + SIM_TIME_SLICE
+        while time.monotonic() < deadline and self.engine.ready(self.block_n):
+            if rtf > 0 and self.engine.time > rtf * (time.monotonic() - self.wall_start):
+                break
+            self._step_and_publish()
+            self.pub_clock.publish(Clock(clock=to_time(self.engine.time)))
+
+    def _step_and_publish(self):
+        self._apply_pending_plant()
+        out = self.engine.step(self.block_n)
+        base = 0.0 if self.sim_time else self.origin
+        self._publish_state(out, base)
+        self._publish_accel(out, base)
+        for e in out.events:
+            self._publish_event(e.type, e.index, e.relative_stroke, e.contact_force, e.detail)
+
+    # --- outputs --------------------------------------------------------------------------
+
+    def _stamp(self, base, index):
+        return to_time(base + index / self.engine.rate)
+
+    def _publish_state(self, out, base):
+        sel = out.state_rows
+        if sel.size == 0:
+            return
+        rows = out.rows[sel]
+        msg = VibratorState()
+        first_index = out.first_index + int(sel[0])
+        msg.header.stamp = self._stamp(base, first_index)
+        msg.header.frame_id = 'baseplate'
+        msg.sample_rate = self.engine.rate / self.engine.state_decimation
+        msg.first_sample_index = first_index
+        for name, col in (('z1', rt.COL_Z1), ('z1_dot', rt.COL_Z1_DOT),
+                          ('z1_ddot', rt.COL_Z1_DDOT), ('z2', rt.COL_Z2),
+                          ('z2_dot', rt.COL_Z2_DOT), ('z2_ddot', rt.COL_Z2_DDOT),
+                          ('contact_force', rt.COL_CONTACT_FORCE),
+                          ('ground_force', rt.COL_GROUND_FORCE_TRUE),
+                          ('weighted_sum_force', rt.COL_WEIGHTED_SUM),
+                          ('drive_force', rt.COL_DRIVE)):
+            setattr(msg, name, rows[:, col].tolist())
+        msg.in_contact = rows[:, rt.COL_IN_CONTACT].astype(np.uint8).tobytes()
+        msg.sweep_id = int(out.sweep_id[sel[-1]])
+        self.pub_state.publish(msg)
+
+    def _publish_accel(self, out, base):
+        decim = self.params['accelerometer.imu_decimation']
+        fs = self.engine.rate / self.engine.accel_decimation
+        for (frame, samples), sensor in zip(zip(('reaction_mass', 'baseplate'), out.accel),
+                                            self.engine.accelerometers):
+            if samples.index.size == 0:
+                continue
+            first = int(samples.index[0])
+            msg = AccelerometerBlock()
+            msg.header.stamp = self._stamp(base, first)
+            msg.header.frame_id = frame
+            msg.sample_rate = fs
+            msg.first_sample_index = first
+            msg.acceleration = samples.measured.tolist()
+            msg.acceleration_ideal = samples.ideal.tolist()
+            msg.clipped = samples.clipped.astype(np.uint8).tobytes()
+            msg.range = sensor.spec.range
+            self.clipped[frame] += int(samples.clipped.sum())
+            self.pub_accel[frame].publish(msg)
+            variance = sensor.spec.noise_std ** 2
+            sensor_index = samples.index // self.engine.accel_decimation
+            for j in np.flatnonzero(sensor_index % decim == 0):
+                imu = Imu()
+                imu.header.stamp = self._stamp(base, int(samples.index[j]))
+                imu.header.frame_id = frame
+                imu.orientation_covariance[0] = -1.0      # orientation not reported
+                imu.angular_velocity_covariance[0] = -1.0  # angular velocity not reported
+                imu.linear_acceleration.z = float(samples.measured[j])
+                imu.linear_acceleration_covariance[8] = variance
+                self.pub_imu[frame].publish(imu)
+
+    def _publish_event(self, kind, index, stroke, force, detail):
+        msg = VibratorEvent(type=kind, sample_index=int(index), relative_stroke=float(stroke),
+                            contact_force=float(force), detail=detail)
+        base = 0.0 if (self.sim_time or self.origin is None) else self.origin
+        msg.header.stamp = self._stamp(base, index)
+        msg.header.frame_id = 'baseplate'
+        self.pub_events.publish(msg)
+        if kind in (VibratorEvent.CONTACT_LOSS, VibratorEvent.END_STOP):
+            self.get_logger().warning(detail, throttle_duration_sec=1.0)
+
+    def diagnostics_callback(self):
+        c = self.engine.buffer.counters
+        j = self.jitter.summary()
+        level = DiagnosticStatus.OK
+        message = 'running'
+        if c.rejected_blocks or c.late_blocks or c.gap_samples:
+            level, message = DiagnosticStatus.WARN, 'drive input problems'
+        if self.behind_blocks:
+            level, message = DiagnosticStatus.WARN, 'fell behind real time'
+        values = {
+            'clock_mode': self.params['clock_mode'], 'sim_time_s': f'{self.engine.time:.6f}',
+            'jitter_p50_ms': f"{j['p50'] * 1e3:.3f}", 'jitter_p99_ms': f"{j['p99'] * 1e3:.3f}",
+            'jitter_max_ms': f"{j['max'] * 1e3:.3f}", 'overruns': str(self.overruns),
+            'behind_blocks': str(self.behind_blocks), 'drive_blocks': str(c.blocks),
+            'drive_rejected_blocks': str(c.rejected_blocks), 'drive_late_blocks': str(c.late_blocks),
+            'drive_late_samples': str(c.late_samples),
+            'drive_duplicate_samples': str(c.duplicate_samples),
+            'drive_out_of_order_blocks': str(c.out_of_order_blocks),
+            'drive_gap_samples': str(c.gap_samples),
+            'drive_last_reject_reason': c.last_reject_reason,
+            'contact_losses': str(self.engine.counts['contact_losses']),
+            'end_stops': str(self.engine.counts['end_stops']),
+            'clipped_reaction_mass': str(self.clipped['reaction_mass']),
+            'clipped_baseplate': str(self.clipped['baseplate']),
+            'contact_k': f'{self.plant.k:.6g}', 'contact_n': f'{self.plant.n:.6g}',
+        }
+        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: real-time health',
+                                  message=message, hardware_id='vibrator_sim',
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(msg)
+
+
+def _check_rates(values):
+    rate = values['internal_rate']
+    for name in ('state.sample_rate', 'accelerometer.sample_rate'):
+        ratio = rate / values[name]
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ValueError(f"parameter '{name}' = {values[name]!r} is invalid: it must divide "
+                             f"internal_rate = {rate!r} Hz by an integer")
 
 
 def main(args=None):

@@ -1,21 +1,197 @@
-"""Sweep generator: drives the simulator with DriveBlocks."""
-from rclpy.node import Node
+"""Sweep generator: drives the simulator (or a real vibrator's stand-in) with DriveBlocks.
 
+Publishes ``drive`` (vibrator_msgs/DriveBlock): linear, dB/octave or stepped-sine sweeps with
+cosine tapers, each followed by listen time, repeated ``repeat_count`` times, or a recorded
+drive replayed from CSV or MCAP. Every block carries the instantaneous frequency and phase of
+each sample and the sweep status. Blocks are published ``lookahead`` seconds ahead of the
+clock (wall clock, or ``/clock`` with ``use_sim_time``), so the simulator always has drive for
+its next step; sample ``i`` of a sequence is at ``t_start + i / sample_rate``.
+
+Services: ``start_sweep`` (vibrator_msgs/StartSweep) and ``stop_sweep`` (StopSweep, which
+tapers the drive to zero over ``sweep.taper``).
+"""
+import math
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from vibrator_msgs.msg import DriveBlock
+from vibrator_msgs.srv import StartSweep, StopSweep
+
+from vibrator_sim.dynamics.params import dimensional_from_field_test
+from vibrator_sim.excitation import sweep as sw
+from vibrator_sim.excitation.recorded import load_signal
+from vibrator_sim.excitation.sequence import SweepSequence
+from vibrator_sim.nodes.conversions import plant_values, to_time
 from vibrator_sim.nodes.node_params import declare_node_parameters
 from vibrator_sim.nodes.runner import run_node
 
 NODE_NAME = 'sweep_generator'
+TOPIC_DRIVE = 'drive'
+SERVICE_START = 'start_sweep'
+SERVICE_STOP = 'stop_sweep'
+# Reliable and volatile, the contract for any drive source (README, "Drive topic contract").
+QOS_DRIVE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+                       reliability=ReliabilityPolicy.RELIABLE)
+EXIT_MARGIN = 0.5  # s after the last sample before exit_when_done shuts the node down
+
+
+def sweep_spec(p, hold_down):
+    """Build the SweepSpec the parameters describe (``p``: parameter name -> value)."""
+    f_low, f_high = p['sweep.f_low'], p['sweep.f_high']
+    f_start, f_end = (f_low, f_high) if p['sweep.direction'] == 'up' else (f_high, f_low)
+    if p['amplitude.mode'] == 'drive_level':
+        amplitude = sw.drive_level_to_newtons(p['amplitude.drive_level'], hold_down)
+    else:
+        amplitude = p['amplitude.force'] or p['plant.F']
+    common = dict(f_start=f_start, f_end=f_end, amplitude=amplitude,
+                  taper_start=p['sweep.taper'], taper_end=p['sweep.taper'])
+    kind = p['sweep.type']
+    if kind == 'linear':
+        return sw.linear_sweep(duration=p['sweep.length'], **common)
+    if kind == 'logarithmic':
+        return sw.log_sweep(db_per_octave=p['sweep.db_per_octave'], duration=p['sweep.length'],
+                            **common)
+    return sw.stepped_sine(n_steps=p['sweep.stepped_steps'], dwell=p['sweep.stepped_dwell'],
+                           **common)
+
+
+def _check(values):
+    if values['sweep.f_low'] >= values['sweep.f_high']:
+        raise ValueError(f"parameter 'sweep.f_low' = {values['sweep.f_low']!r} is invalid: it must "
+                         f"be below sweep.f_high = {values['sweep.f_high']!r} Hz")
+    if 2 * values['sweep.taper'] > values['sweep.length']:
+        raise ValueError(f"parameter 'sweep.taper' = {values['sweep.taper']!r} is invalid: two "
+                         f"tapers must fit in sweep.length = {values['sweep.length']!r} s")
+    if values['sweep.f_high'] >= values['sample_rate'] / 2:
+        raise ValueError(f"parameter 'sweep.f_high' = {values['sweep.f_high']!r} is invalid: it "
+                         f"must be below the Nyquist frequency {values['sample_rate'] / 2!r} Hz")
 
 
 class SweepGeneratorNode(Node):
 
     def __init__(self):
         super().__init__(NODE_NAME)
-        self.params = declare_node_parameters(self, NODE_NAME)
-        self.get_logger().info('Sweep generator: drives the simulator with DriveBlocks; %d parameters declared' % len(self.params))
+        self.params = p = declare_node_parameters(self, NODE_NAME, cross_check=_check)
+        self.hold_down = dimensional_from_field_test(plant_values(p)).Ft
+        self.fs = p['sample_rate']
+        self.block_size = max(1, int(round(p['block_period'] * self.fs)))
+        self.replay = None
+        if p['replay.file']:
+            from vibrator_sim.params import ParameterRangeError
+            try:
+                self.replay, report = load_signal(p['replay.file'], self.fs, p['replay.topic'])
+            except ValueError as e:
+                raise ParameterRangeError(f"parameter 'replay.file' = {p['replay.file']!r} is "
+                                          f'invalid: {e}') from e
+            self.get_logger().info(f'replay: {report}')
+        self.sequence = None
+        self.t_start = 0.0
+        self.stream_index = 0
+        self.next_sweep_id = 1
+        self.last_sample_time = None
 
-    def close(self):
-        pass
+        self.pub = self.create_publisher(DriveBlock, TOPIC_DRIVE, QOS_DRIVE)
+        self.create_service(StartSweep, SERVICE_START, self.start_callback)
+        self.create_service(StopSweep, SERVICE_STOP, self.stop_callback)
+        # A steady-clock timer: with use_sim_time the ROS clock stands still until the
+        # simulator steps, and it steps only on drive from this timer.
+        self.create_timer(p['block_period'] / 2, self.timer_callback,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        what = 'replay of ' + p['replay.file'] if self.replay else (
+            f"{p['sweep.type']} sweep {p['sweep.direction']} {p['sweep.f_low']:g}-"
+            f"{p['sweep.f_high']:g} Hz")
+        self.get_logger().info(f'sweep generator: {what}, {self.fs:g} Hz in blocks of '
+                               f'{self.block_size} samples, repeat {p["repeat_count"]}')
+        self.autostart_pending = p['autostart']
+        if self.autostart_pending and p['autostart_wait_for']:
+            self.get_logger().info(f"autostart: waiting for {p['autostart_wait_for']!r} to "
+                                   f'subscribe to {TOPIC_DRIVE}')
+
+    def _now(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def start(self, repeat):
+        if self.sequence is not None and not self.sequence.done:
+            return False, 'a sweep sequence is already running'
+        p = self.params
+        try:
+            source = self.replay or sweep_spec(p, self.hold_down)
+            self.sequence = SweepSequence(
+                source, self.fs, self.block_size, repeat=repeat,
+                listen_samples=int(round(p['listen_time'] * self.fs)),
+                first_sweep_id=self.next_sweep_id, taper=p['sweep.taper'])
+        except ValueError as e:
+            return False, f'cannot start: {e}'
+        now = self._now()
+        if self.get_clock().ros_time_is_active:
+            # Sim time: start on the sample grid, one sample after now, so that the drive
+            # maps to the same simulator samples in every run.
+            self.t_start = (math.floor(now * self.fs + 1e-9) + 1) / self.fs
+        else:
+            self.t_start = now + p['lead_time']
+        return True, (f'started sweep {self.next_sweep_id} (x{repeat}) at t = '
+                      f'{self.t_start:.6f} s')
+
+    def start_callback(self, request, response):
+        repeat = request.repeat_count or self.params['repeat_count']
+        response.sweep_id = self.next_sweep_id
+        response.success, response.message = self.start(repeat)
+        self.get_logger().info(response.message)
+        return response
+
+    def stop_callback(self, request, response):
+        if self.sequence is None or self.sequence.done:
+            response.success, response.message = False, 'no sweep is running'
+        else:
+            self.sequence.stop()
+            response.success, response.message = True, 'stopping: tapering the drive to zero'
+        self.get_logger().info(response.message)
+        return response
+
+    def _autostart(self):
+        wanted = {n.strip() for n in self.params['autostart_wait_for'].split(',') if n.strip()}
+        listening = {i.node_name
+                     for i in self.get_subscriptions_info_by_topic(self.pub.topic_name)}
+        if not wanted <= listening:
+            return
+        self.autostart_pending = False
+        ok, message = self.start(self.params['repeat_count'])
+        self.get_logger().info(message)
+
+    def timer_callback(self):
+        if self.autostart_pending:
+            self._autostart()
+        now = self._now()
+        seq = self.sequence
+        while seq is not None and not seq.done:
+            t_block = self.t_start + seq._offset / self.fs
+            if t_block > now + self.params['lookahead']:
+                break
+            block = seq.next_block()
+            self._publish(block, t_block)
+            self.next_sweep_id = seq.sweep_id
+        if (self.params['exit_when_done'] and seq is not None and seq.done
+                and now > (self.last_sample_time or 0.0) + EXIT_MARGIN):
+            self.get_logger().info('sweep sequence done: shutting down (exit_when_done)')
+            self.context.try_shutdown()
+
+    def _publish(self, block, t0):
+        msg = DriveBlock()
+        msg.header.stamp = to_time(t0)
+        msg.header.frame_id = 'baseplate'
+        msg.first_sample_time = msg.header.stamp
+        msg.sample_rate = self.fs
+        msg.first_sample_index = self.stream_index
+        msg.force = block.force.tolist()
+        msg.frequency = block.frequency.tolist()
+        msg.phase = np.asarray(block.phase).tolist()
+        msg.sweep_id = block.sweep_id
+        msg.status = block.status
+        self.pub.publish(msg)
+        self.stream_index += len(block.force)
+        self.last_sample_time = t0 + (len(block.force) - 1) / self.fs
 
 
 def main(args=None):

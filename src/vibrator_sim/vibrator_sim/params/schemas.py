@@ -114,7 +114,7 @@ SWEEP_GENERATOR = PLANT + (
     P('sweep.taper', float, 'cosine taper length at each end', 's', low=0, high=60,
       dynamic=True),
     P('sweep.db_per_octave', float, 'logarithmic sweep: spectral slope', 'dB/octave',
-      low=-24, high=24, dynamic=True),
+      low=-12, high=12, dynamic=True),
     P('sweep.stepped_steps', int, 'stepped sine: number of frequencies', '1', low=2,
       high=10000, dynamic=True),
     P('sweep.stepped_dwell', float, 'stepped sine: dwell per frequency', 's', low=0.01,
@@ -124,15 +124,23 @@ SWEEP_GENERATOR = PLANT + (
     P('amplitude.force', float, 'drive amplitude in newtons; 0 takes plant.F', 'N', low=0,
       dynamic=True),
     P('amplitude.drive_level', float, 'drive amplitude as a percentage of Ft', '%', low=0,
-      high=100, dynamic=True),
+      low_open=True, high=100, dynamic=True),
     P('sample_rate', float, 'rate of the drive samples', 'Hz', low=100, high=200000),
     P('block_period', float, 'duration of one DriveBlock', 's', low=0.001, high=1.0),
     P('repeat_count', int, 'sweeps per start', '1', low=1, high=100000, dynamic=True),
     P('listen_time', float, 'zero-force time after each sweep', 's', low=0, high=3600,
       dynamic=True),
     P('autostart', bool, 'start the sweep sequence without a StartSweep call'),
-    P('replay.file', str, 'recorded drive to replay (.mcap bag or .csv of t,force); '
-      'empty = generate the sweep'),
+    P('autostart_wait_for', str, 'autostart only once the nodes of these comma-separated names '
+      'all subscribe to the drive (empty = start at once)'),
+    P('replay.file', str, 'recorded drive to replay (.mcap file or bag directory, or .csv of '
+      't,force); empty = generate the sweep'),
+    P('replay.topic', str, 'topic of the recorded DriveBlocks in an MCAP replay file'),
+    P('lead_time', float, 'real_time: delay from a start request to the first sample', 's',
+      low=0, high=10),
+    P('lookahead', float, 'how far ahead of the clock blocks are published', 's', low=0.001,
+      high=10),
+    P('exit_when_done', bool, 'shut the node down after the sweep sequence (for batch runs)'),
 )
 
 ANALYSIS = PLANT + (
