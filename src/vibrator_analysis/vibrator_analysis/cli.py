@@ -10,6 +10,8 @@ import sys
 
 # command name -> (module, one-line help). Keep sorted.
 COMMANDS = {
+    'contact-study': ('vibrator_analysis.commands.contact_study',
+                      'Table 2 contact study: (k, n) by FE and BEM, Fig. 7, sensitivities'),
     'free-vibration': ('vibrator_analysis.commands.free_vibration',
                        'Undamped free vibration versus initial displacement (paper Fig. 8)'),
     'mcap-recover': ('vibrator_analysis.commands.mcap_recover',

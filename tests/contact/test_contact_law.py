@@ -1,0 +1,113 @@
+"""compute_contact_law: validation, determinism, scaling to the pad, derived quantities."""
+import math
+
+import numpy as np
+import pytest
+
+from vibrator_sim.contact import pad_scaling
+from vibrator_sim.contact.contact_law import compute_contact_law, validate_inputs
+from vibrator_sim.contact.fractal_surface import SurfaceParams
+from vibrator_sim.contact.materials import Material, equivalent_modulus
+from vibrator_sim.contact.power_law_fit import FitWindow
+
+SURF = SurfaceParams(D=2.4, G=6e-7, L=2.0, Ls=2.0 / 12, M=10, seed=0)
+BASE = dict(method='bem', block_depth=None, pad_area=2.5, Ft=313.4e3, resolution=48,
+            n_steps=8, fit_window=FitWindow(), fit_method='linear')
+
+
+@pytest.fixture(scope='module')
+def bem_result():
+    return compute_contact_law(SURF, Material(), **BASE)
+
+
+def test_result_is_consistent(bem_result):
+    r = bem_result
+    assert r.success, r.message
+    assert r.displacement[0] == 0 and r.force[0] == 0
+    assert np.all(np.diff(r.force) > 0)
+    # The curve reaches the top of the window, the fit passes through Ft at zs2.
+    assert r.force[-1] >= 1.2 * BASE['Ft']
+    assert r.k * r.zs2 ** r.n == pytest.approx(BASE['Ft'], rel=1e-12)
+    assert r.omega_s == pytest.approx(math.sqrt(r.n * BASE['Ft'] / (1923.0 * r.zs2)))
+    assert r.k_n_per_mm == pytest.approx(r.k * 1e-3 ** r.n)
+    assert r.a2 == pytest.approx((r.n - 1) / 2)
+    assert r.ci_n[0] < r.n < r.ci_n[1]
+    assert r.kkt_residual < 1e-6
+    assert set(r.fits) == {'linear', 'loglog'}
+    assert r.inputs['surface']['D'] == 2.4
+
+
+def test_deterministic(bem_result):
+    again = compute_contact_law(SURF, Material(), **BASE)
+    assert np.array_equal(again.force, bem_result.force) and again.n == bem_result.n
+
+
+def test_smaller_patch_scales_to_the_pad():
+    # A patch of quarter area: f_pad = 4 f_patch (same nominal pressure).
+    small = compute_contact_law(SURF, Material(), **{**BASE, 'resolution': 24},
+                                patch_side=math.sqrt(2.5) / 2)
+    assert small.success
+    frac = small.force / small.force[-1]
+    assert small.force[-1] >= 1.2 * BASE['Ft'] and frac[0] == 0.0
+
+
+def test_progress_is_reported_and_monotone():
+    seen = []
+    compute_contact_law(SURF, Material(), **{**BASE, 'resolution': 24},
+                        progress=lambda f, m: seen.append((f, m)))
+    fr = [f for f, _ in seen]
+    assert fr[0] == 0.0 and fr[-1] == 1.0 and all(b >= a for a, b in zip(fr, fr[1:]))
+
+
+def test_fe_and_bem_methods_run_on_the_same_inputs():
+    kw = {**BASE, 'method': 'fe', 'block_depth': 1.0, 'resolution': 8, 'n_steps': 5}
+    r = compute_contact_law(SURF, Material(), **kw)
+    assert r.success, r.message and r.kkt_residual < 1e-8
+
+
+@pytest.mark.parametrize('change, name', [
+    (dict(method='xfem'), 'method'), (dict(block_depth=-1.0), 'block_depth'),
+    (dict(pad_area=5.0), 'pad_area'), (dict(Ft=0.0), 'Ft'), (dict(resolution=2), 'resolution'),
+    (dict(n_steps=1), 'n_steps'), (dict(fit_method='spline'), 'fit_method'),
+    (dict(method='fe', block_depth=None), 'block_depth'),
+])
+def test_bad_inputs_named(change, name):
+    with pytest.raises(ValueError, match=rf'^{name} = '):
+        validate_inputs(SURF, Material(), **{**BASE, **change})
+
+
+@pytest.mark.parametrize('kw, name', [(dict(E2=0.0), 'E2'), (dict(E1=-3.0), 'E1'),
+                                      (dict(nu2=0.5), 'nu2'), (dict(nu1=-0.1), 'nu1')])
+def test_bad_materials_named(kw, name):
+    with pytest.raises(ValueError, match=rf'^{name} = '):
+        Material(**kw)
+
+
+def test_equivalent_modulus_limits():
+    # A rigid pad: E' = E2 / (1 - nu2^2); equal materials: E' = E / (2 (1 - nu^2)).
+    assert equivalent_modulus(1e30, 0.3, 2.9e8, 0.3) == pytest.approx(2.9e8 / 0.91)
+    assert equivalent_modulus(1e9, 0.2, 1e9, 0.2) == pytest.approx(1e9 / (2 * 0.96))
+
+
+def test_pad_scaling_helpers():
+    assert pad_scaling.scale_to_pad(10.0, 0.25, 2.5) == pytest.approx(100.0)
+    assert pad_scaling.k_per_mm(2.0e9, 2.0) == pytest.approx(2.0e3)
+    zs2 = pad_scaling.static_settlement(6.885e4 / 1e-3 ** 1.868, 1.868, 313.4e3)
+    # Table 2 row D = 2.4, G = 6e-4: zs2 = (Ft / k)^(1/n) with k in N/mm^n -> 2.25 mm.
+    assert zs2 == pytest.approx((313.4e3 / 6.885e4) ** (1 / 1.868) * 1e-3, rel=1e-12)
+    assert pad_scaling.taylor_coefficients(2.0) == (0.5, 0.0)
+
+
+def test_cache_round_trip_and_key(tmp_path, bem_result):
+    from vibrator_sim.contact import result_cache
+    from vibrator_sim.contact.contact_law import ContactLawResult, input_key
+    kw = {k: v for k, v in BASE.items()}
+    key = result_cache.cache_key(input_key(SURF, Material(), **kw))
+    # The key is a function of the inputs the result records.
+    assert key == result_cache.cache_key(bem_result.inputs)
+    other = result_cache.cache_key(input_key(SURF, Material(), **{**kw, 'Ft': 3.0e5}))
+    assert other != key
+    assert result_cache.load(str(tmp_path), key) is None
+    result_cache.store(str(tmp_path), key, bem_result.to_dict())
+    back = ContactLawResult.from_dict(result_cache.load(str(tmp_path), key))
+    assert back.n == bem_result.n and np.array_equal(back.force, bem_result.force)
