@@ -8,9 +8,9 @@ ground_model:
       n: 0.0                  # 0 takes plant.n (2.1, Table 1)
     surface:                  # W-M surface (paper Sec. 3.1; choices in docs/contact.md)
       D: 2.4
-      G: 6.0e-10              # m
-      L: 1.0e-4               # m
-      Ls: 1.0e-6              # m
+      G: 6.0e-7               # m (Table 2's G read in mm; docs/contact.md)
+      L: 2.0                  # m, sample side (>= the pad's sqrt(pad_area))
+      Ls: 0.1667              # m, L/12 (resolvable at the default mesh)
       M: 10
       gamma: 1.5
       seed: 1
@@ -19,10 +19,10 @@ ground_model:
       E2: 2.9e+8               # Pa, ground
       nu1: 0.3
       nu2: 0.3
-    block_depth: 1.0e-4       # m
+    block_depth: 1.0          # m; 0 = half-space (bem only)
     pad_area: 2.5             # m^2, baseplate of a 249 kN vibrator (docs/contact.md)
     numerics:
-      resolution: 64
+      resolution: 24
       load_steps: 10
     fit:
       method: linear          # linear | loglog
