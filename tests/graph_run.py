@@ -22,6 +22,10 @@ class Recording:
     drive: list = field(default_factory=list)
     events: list = field(default_factory=list)
     diagnostics: list = field(default_factory=list)
+    response: list = field(default_factory=list)
+    jumps: list = field(default_factory=list)
+    sections: list = field(default_factory=list)
+    qc: list = field(default_factory=list)
 
     def state_array(self, name):
         return np.concatenate([np.asarray(getattr(m, name)) for m in self.state])
@@ -52,6 +56,11 @@ def record(node):
     node.create_subscription(DriveBlock, 'drive', rec.drive.append, qos)
     node.create_subscription(VibratorEvent, 'vibrator_events', rec.events.append, qos)
     node.create_subscription(DiagnosticArray, '/diagnostics', rec.diagnostics.append, qos)
+    from vibrator_msgs.msg import FrequencyResponse, JumpEvent, PoincareSection, SweepQC
+    node.create_subscription(FrequencyResponse, 'frequency_response', rec.response.append, qos)
+    node.create_subscription(JumpEvent, 'jump_events', rec.jumps.append, qos)
+    node.create_subscription(PoincareSection, 'poincare_section', rec.sections.append, qos)
+    node.create_subscription(SweepQC, 'sweep_qc', rec.qc.append, qos)
     return rec
 
 
@@ -61,27 +70,42 @@ def wait_for_publishers(executor, node, topics, timeout=20.0):
 
 
 def run_sim_time_sweep(node_process, make_node, executor, *, sim_args=(), gen_args=(),
-                       end_index, timeout=120.0):
+                       end_index=None, timeout=120.0, analysis_args=None, done=None):
     """Run one sweep in sim_time and return the Recording once ``end_index`` is published."""
     probe = make_node('recording_probe')
     rec = record(probe)
     sim = node_process('vibrator_sim', 'simulator',
                        ['--ros-args', '-p', 'clock_mode:=sim_time', *sim_args])
-    wait_for_publishers(executor, probe, ['vibrator_state', 'accelerometer/baseplate',
-                                          'accelerometer/reaction_mass', 'vibrator_events'])
+    topics = ['vibrator_state', 'accelerometer/baseplate', 'accelerometer/reaction_mass',
+              'vibrator_events']
+    extra = []
+    if analysis_args is not None:
+        extra.append(node_process('vibrator_analysis', 'analysis',
+                                  ['--ros-args', '-p', 'use_sim_time:=true', *analysis_args]))
+        topics += ['frequency_response', 'sweep_qc']
+    wait_for_publishers(executor, probe, topics)
+    if analysis_args is not None:
+        spin_until(executor, lambda: 'analysis' in {
+            i.node_name for i in probe.get_subscriptions_info_by_topic('/vibrator_state')},
+            20.0, 'the analysis node to subscribe')
     # The generator starts once both the simulator and this probe listen to the drive.
     gen = node_process('vibrator_sim', 'sweep_generator',
                        ['--ros-args', '-p', 'use_sim_time:=true',
                         '-p', 'autostart_wait_for:=simulator,recording_probe', *gen_args])
 
-    def done():
+    def finished():
+        if done is not None:
+            return done(rec)
         return rec.state and rec.state[-1].first_sample_index >= end_index
     try:
-        spin_until(executor, done, timeout, f'state samples up to index {end_index}')
+        spin_until(executor, finished, timeout, 'the end of the run')
+    except TimeoutError as e:
+        logs = '\n'.join(f'--- {p.cmd[0]}\n{p.output[-3000:]}' for p in (sim, gen, *extra))
+        raise TimeoutError(f'{e}\n{logs}') from None
     finally:
         executor.remove_node(probe)
         probe.destroy_node()
-    for proc in (gen, sim):
+    for proc in (gen, sim, *extra):
         assert proc.stop() == 0, proc.output
     return rec, sim.output, gen.output
 

@@ -1,21 +1,207 @@
-"""Live analysis: frequency response, jumps and Poincare sections."""
-from rclpy.node import Node
+"""Live analysis: frequency response, jumps, Poincare sections and per-sweep QC of a sweep.
 
+Subscribes ``vibrator_state`` (VibratorState), ``drive`` (DriveBlock) and ``contact_model``
+(latched, for omega_s and zs2); publishes ``frequency_response`` (FrequencyResponse, every
+``publish_period`` and complete at the end of a sweep), ``jump_events`` (JumpEvent),
+``poincare_section`` (PoincareSection, at the end of each stepped-sine dwell) and ``sweep_qc``
+(SweepQC). The computation is :class:`vibrator_analysis.live.LiveAnalysis`.
+"""
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from vibrator_msgs.msg import (ContactModel, DriveBlock, FrequencyResponse, JumpEvent,
+                               PoincareSection, SweepQC, VibratorState)
+
+from vibrator_analysis.live import LiveAnalysis
+from vibrator_sim.dynamics.params import dimensional_from_field_test
+from vibrator_sim.nodes.conversions import from_time, plant_values, to_time
 from vibrator_sim.nodes.node_params import declare_node_parameters
 from vibrator_sim.nodes.runner import run_node
 
 NODE_NAME = 'analysis'
+TOPIC_STATE = 'vibrator_state'
+TOPIC_DRIVE = 'drive'
+TOPIC_CONTACT = 'contact_model'
+TOPIC_RESPONSE = 'frequency_response'
+TOPIC_JUMPS = 'jump_events'
+TOPIC_SECTION = 'poincare_section'
+TOPIC_QC = 'sweep_qc'
+TOPIC_DIAGNOSTICS = '/diagnostics'
+QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+                      reliability=ReliabilityPolicy.RELIABLE)
+QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+DIAGNOSTICS_PERIOD = 1.0  # s
+STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
 
 class AnalysisNode(Node):
 
     def __init__(self):
         super().__init__(NODE_NAME)
-        self.params = declare_node_parameters(self, NODE_NAME)
-        self.get_logger().info('Live analysis: frequency response, jumps and Poincare sections; %d parameters declared' % len(self.params))
+        self.params = p = declare_node_parameters(self, NODE_NAME)
+        self.plant = dimensional_from_field_test(plant_values(p))
+        self.live = LiveAnalysis(omega_s=self.plant.omega_s, zs2=self.plant.zs2,
+                                 cycles_per_point=p['window_periods'],
+                                 jump_ratio=p['jump_ratio'],
+                                 min_points=p['poincare.min_points'],
+                                 tolerance=p['poincare.tolerance'])
+        self.busy_s = 0.0
+        self.blocks = 0
+        self.lag_s = 0.0
+        self.counts = {'jumps': 0, 'sections': 0, 'sweeps': 0}
 
-    def close(self):
-        pass
+        self.pub_response = self.create_publisher(FrequencyResponse, TOPIC_RESPONSE, 10)
+        self.pub_jump = self.create_publisher(JumpEvent, TOPIC_JUMPS, 50)
+        self.pub_section = self.create_publisher(PoincareSection, TOPIC_SECTION, 50)
+        self.pub_qc = self.create_publisher(SweepQC, TOPIC_QC, QOS_LATCHED)
+        self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
+        self.create_subscription(VibratorState, TOPIC_STATE, self.state_callback, QOS_DATA)
+        self.create_subscription(DriveBlock, TOPIC_DRIVE, self.drive_callback, QOS_DATA)
+        self.create_subscription(ContactModel, TOPIC_CONTACT, self.contact_callback,
+                                 QOS_LATCHED)
+        self.create_timer(p['publish_period'], self.publish_response, clock=STEADY)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.diagnostics_callback, clock=STEADY)
+        self.get_logger().info(f'live analysis: omega_s = {self.plant.omega_s:.6g} rad/s, '
+                               f"{p['window_periods']:g} cycles per point, jump ratio "
+                               f"{p['jump_ratio']:g}")
+
+    def contact_callback(self, msg):
+        try:
+            plant = self.plant.replace(k=msg.k, n=msg.n)
+        except ValueError as e:
+            self.get_logger().error(f'ignoring ContactModel: {e}')
+            return
+        self.plant = plant
+        self.live.set_scales(plant.omega_s, plant.zs2)
+
+    def drive_callback(self, msg):
+        self.live.add_drive(from_time(msg.first_sample_time), msg.sample_rate,
+                            np.asarray(msg.frequency), np.asarray(msg.phase), msg.sweep_id,
+                            msg.status == DriveBlock.STATUS_END, np.asarray(msg.force))
+
+    def state_callback(self, msg):
+        started = time.perf_counter()
+        outputs = self.live.add_state(
+            from_time(msg.header.stamp), msg.sample_rate, msg.sweep_id, msg.z1, msg.z2,
+            msg.z2_dot, np.frombuffer(bytes(msg.in_contact), np.uint8), msg.weighted_sum_force)
+        for kind, payload in outputs:
+            getattr(self, f'_publish_{kind}')(payload)
+        self.busy_s += time.perf_counter() - started
+        self.blocks += 1
+        self.lag_s = self.get_clock().now().nanoseconds * 1e-9 - (
+            from_time(msg.header.stamp) + len(msg.z1) / msg.sample_rate)
+
+    # --- outputs --------------------------------------------------------------------------
+
+    def _stamp(self):
+        return self.get_clock().now().to_msg()
+
+    def _response_msg(self, r, complete):
+        msg = FrequencyResponse()
+        msg.header.stamp = self._stamp()
+        msg.sweep_id = r['sweep_id']
+        msg.sweep_direction = (FrequencyResponse.SWEEP_DOWN if r['direction'] == 'down'
+                               else FrequencyResponse.SWEEP_UP)
+        msg.complete = complete
+        msg.omega_s = self.live.omega_s
+        msg.frequency = r['frequency'].tolist()
+        msg.omega = r['omega'].tolist()
+        msg.amplitude_z1 = r['amplitude_z1'].tolist()
+        msg.amplitude_z2 = r['amplitude_z2'].tolist()
+        w = 2 * np.pi * r['frequency']
+        msg.amplitude_a1 = (r['amplitude_z1'] * w ** 2).tolist()
+        msg.amplitude_a2 = (r['amplitude_z2'] * w ** 2).tolist()
+        msg.contact_loss_fraction = r['contact_loss_fraction'].tolist()
+        return msg
+
+    def publish_response(self):
+        if self.live.sweep is not None and self.live.envelope.points:
+            self.pub_response.publish(self._response_msg(self.live.response(), False))
+
+    def _publish_response_complete(self, r):
+        self.counts['sweeps'] += 1
+        if len(r['frequency']):
+            self.pub_response.publish(self._response_msg(r, True))
+
+    def _publish_jump(self, j):
+        msg = JumpEvent()
+        msg.header.stamp = to_time(j.t)
+        msg.sweep_id = self.live.sweep.sweep_id if self.live.sweep else 0
+        msg.sweep_direction = (JumpEvent.SWEEP_DOWN if j.sweep_direction == 'down'
+                               else JumpEvent.SWEEP_UP)
+        msg.jump_direction = (JumpEvent.JUMP_DOWN if j.jump_direction == 'down'
+                              else JumpEvent.JUMP_UP)
+        msg.mass = j.mass
+        msg.frequency = float(j.frequency)
+        msg.omega = 2 * math.pi * j.frequency / self.live.omega_s
+        msg.amplitude_before = float(j.amplitude_before)
+        msg.amplitude_after = float(j.amplitude_after)
+        self.counts['jumps'] += 1
+        self.pub_jump.publish(msg)
+        self.get_logger().info(f'jump {j.jump_direction} of the {j.mass} at {j.frequency:.3f} Hz '
+                               f'(Omega {msg.omega:.4f}) on a {j.sweep_direction}-sweep: '
+                               f'{j.amplitude_before:.4g} -> {j.amplitude_after:.4g} m')
+
+    def _publish_section(self, s):
+        msg = PoincareSection()
+        msg.header.stamp = self._stamp()
+        msg.sweep_id = self.live.sweep.sweep_id if self.live.sweep else 0
+        msg.frequency = float(s['frequency'])
+        msg.omega = float(s['omega'])
+        msg.phase = 0.0
+        for name in ('z2', 'z2_dot', 'x2', 'x2_dot'):
+            setattr(msg, name, np.asarray(s[name]).tolist())
+        msg.period = int(s['period'])
+        msg.tolerance = float(s['tolerance'])
+        msg.chaotic = bool(s['chaotic'])
+        msg.chaos_k = float(s['chaos_k'])
+        self.counts['sections'] += 1
+        self.pub_section.publish(msg)
+
+    def _publish_qc(self, q):
+        if 'error' in q:
+            self.get_logger().warning(f"sweep {q['sweep_id']}: no QC: {q['error']}")
+            return
+        msg = SweepQC()
+        msg.header.stamp = self._stamp()
+        msg.sweep_id = int(q['sweep_id'])
+        msg.duration = q['duration']
+        msg.fundamental_force_mean = q['fundamental_mean_N']
+        msg.fundamental_force_peak = q['fundamental_max_N']
+        msg.phase_error_mean = q['phase_error_mean_deg']
+        msg.phase_error_rms = q['phase_error_rms_deg']
+        msg.phase_error_peak = q['phase_error_peak_deg']
+        msg.thd_mean = q['thd_mean_percent']
+        msg.thd_peak = q['thd_peak_percent']
+        msg.frequency = np.asarray(q['frequency']).tolist()
+        msg.fundamental_force = np.asarray(q['fundamental']).tolist()
+        msg.phase_error = np.asarray(q['phase_error']).tolist()
+        msg.thd = np.asarray(q['thd']).tolist()
+        self.pub_qc.publish(msg)
+        self.get_logger().info(
+            f"sweep {msg.sweep_id} QC: fundamental {msg.fundamental_force_mean / 1e3:.1f} kN "
+            f"(peak {msg.fundamental_force_peak / 1e3:.1f}), phase error rms "
+            f"{msg.phase_error_rms:.2f} deg (peak {msg.phase_error_peak:.2f}), THD mean "
+            f"{msg.thd_mean:.2f} % (peak {msg.thd_peak:.2f})")
+
+    def diagnostics_callback(self):
+        values = {'state_blocks': str(self.blocks),
+                  'busy_ms_per_block': f'{1e3 * self.busy_s / max(self.blocks, 1):.3f}',
+                  'lag_s': f'{self.lag_s:.4f}', 'jumps': str(self.counts['jumps']),
+                  'sections': str(self.counts['sections']), 'sweeps': str(self.counts['sweeps'])}
+        status = DiagnosticStatus(level=DiagnosticStatus.OK, name=f'{self.get_name()}: live',
+                                  message='running', hardware_id='vibrator_sim',
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self._stamp()
+        self.pub_diag.publish(msg)
 
 
 def main(args=None):
