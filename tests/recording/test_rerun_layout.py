@@ -1,0 +1,225 @@
+"""The Rerun layout and ``mcap-to-rrd``, without ROS running: a bag in, an ``.rrd`` out.
+
+The ``.rrd`` is checked with ``rerun rrd verify`` and read back with ``rerun.chunk.RrdReader``;
+expected rows and values are computed from the published messages (what rosbags decodes from
+the bag), not from the layout's own counters.
+"""
+import argparse
+import math
+import re
+
+import numpy as np
+import pytest
+
+import recording_helpers as h
+
+from rclpy.serialization import serialize_message  # noqa: E402
+
+from vibrator_analysis import rerun_layout as rl  # noqa: E402
+from vibrator_analysis.commands import mcap_to_rrd  # noqa: E402
+from vibrator_sim.bag import BagWriter  # noqa: E402
+
+N_STATE = 12
+N_DRIVE = 9
+N_IMU = 7
+
+
+def sample_bag(directory, with_clock):
+    """A bag of every shown type (plus /clock if asked); returns {topic: [messages]}."""
+    topics = {
+        '/contact_model': ('vibrator_msgs/msg/ContactModel', [h.contact_model()]),
+        '/vibrator_state': ('vibrator_msgs/msg/VibratorState',
+                            [h.state_block(i) for i in range(N_STATE)]),
+        '/accelerometer/baseplate': ('vibrator_msgs/msg/AccelerometerBlock',
+                                     [h.accel_block(i, 'baseplate') for i in range(N_STATE)]),
+        '/accelerometer/reaction_mass': (
+            'vibrator_msgs/msg/AccelerometerBlock',
+            [h.accel_block(i, 'reaction_mass') for i in range(N_STATE)]),
+        '/drive': ('vibrator_msgs/msg/DriveBlock', [h.drive_block(i) for i in range(N_DRIVE)]),
+        '/imu/baseplate': ('sensor_msgs/msg/Imu', [h.imu(i) for i in range(N_IMU)]),
+        '/frequency_response': ('vibrator_msgs/msg/FrequencyResponse',
+                                [h.frequency_response(0, 10), h.frequency_response(10**8, 20)]),
+        '/jump_events': ('vibrator_msgs/msg/JumpEvent', [h.jump_event()]),
+        '/poincare_section': ('vibrator_msgs/msg/PoincareSection', [h.poincare_section()]),
+        '/sweep_qc': ('vibrator_msgs/msg/SweepQC', [h.sweep_qc(10**9)]),
+        '/vibrator_events': ('vibrator_msgs/msg/VibratorEvent', [h.vibrator_event()]),
+        '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', [h.diagnostics()]),
+    }
+    if with_clock:
+        from rosgraph_msgs.msg import Clock
+        topics['/clock'] = ('rosgraph_msgs/msg/Clock', [Clock(clock=h.to_time(10**6 * i))
+                                                        for i in range(3)])
+    writer = BagWriter(directory)
+    for topic, (type_name, msgs) in topics.items():
+        writer.add_topic(topic, type_name, qos_profiles=[])
+    t = 1_700_000_000 * h.NS
+    for topic, (_, msgs) in topics.items():
+        for m in msgs:
+            t += 1000
+            writer.write(topic, serialize_message(m), t)
+    writer.close()
+    return {topic: msgs for topic, (_, msgs) in topics.items()}
+
+
+@pytest.fixture(scope='module')
+def converted(tmp_path_factory):
+    out = tmp_path_factory.mktemp('rrd')
+    published = sample_bag(out / 'bag', with_clock=True)
+    report = mcap_to_rrd.convert(out / 'bag', out / 'run.rrd')
+    return out, published, report
+
+
+def block_series(msgs, field):
+    """Expected (times ns, values) of one block field, computed from the messages."""
+    times, values = [], []
+    for m in msgs:
+        v = np.asarray(getattr(m, field), dtype=float)
+        t0 = h.stamp_ns(m.header.stamp)
+        times.append(t0 + np.rint(np.arange(len(v)) * 1e9 / m.sample_rate).astype(np.int64))
+        values.append(v)
+    return np.concatenate(times), np.concatenate(values)
+
+
+def test_rrd_verifies_and_has_every_entity(converted, tmp_path):
+    out, _, report = converted
+    result = h.run_rerun(['rrd', 'verify', str(out / 'run.rrd')], tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    from rerun.chunk import RrdReader
+    paths = {str(c.entity_path) for c in RrdReader(str(out / 'run.rrd')).stream()}
+    expected = {'/' + p for p in rl.STATE_SERIES.values()} | {
+        '/' + p for p in rl.DRIVE_SERIES.values()} | {
+        f'/{rl.ACCEL_ROOT}/{s}/{leaf}' for s in ('baseplate', 'reaction_mass')
+        for leaf in ('measured', 'ideal')} | {
+        '/sensors/imu/baseplate/linear_acceleration_z', '/' + rl.CONTACT_MODEL,
+        '/frequency_response/sweep_1_up/z1', '/frequency_response/sweep_1_up/z2',
+        '/' + rl.JUMPS, '/' + rl.POINCARE, '/' + rl.POINCARE_LOG, '/' + rl.QC_SUMMARY,
+        '/' + rl.VIBRATOR_EVENTS, '/' + rl.JUMP_EVENTS, '/diagnostics/simulator_health'} | {
+        '/' + p for p in rl.QC_SERIES.values()}
+    assert expected <= paths, sorted(expected - paths)
+    assert report.timeline == rl.SIM_TIME      # the bag has /clock
+    assert report.skipped == {'rosgraph_msgs/Clock': 3}
+
+
+def test_rows_times_and_values_match_the_bag(converted):
+    out, published, _ = converted
+    rows = h.rrd_scalar_rows(out / 'run.rrd')
+    for field, path in rl.STATE_SERIES.items():
+        t, v = rows['/' + path]
+        et, ev = block_series(published['/vibrator_state'], field)
+        assert len(t) == N_STATE * h.STATE_BLOCK
+        np.testing.assert_array_equal(t, et)
+        np.testing.assert_array_equal(v, ev)
+    t, v = rows['/drive/frequency']
+    et, ev = block_series(published['/drive'], 'frequency')
+    np.testing.assert_array_equal(t, et)
+    np.testing.assert_array_equal(v, ev)
+    # Blocks meet without a gap: 0.05 s blocks at 2 kHz are 500 us apart everywhere.
+    t, _ = rows['/state/displacement/z1']
+    assert set(np.diff(t)) == {500_000}
+    t, v = rows['/sensors/accelerometer/reaction_mass/measured']
+    np.testing.assert_array_equal(
+        v, block_series(published['/accelerometer/reaction_mass'], 'acceleration')[1])
+    t, v = rows['/sensors/imu/baseplate/linear_acceleration_z']
+    imus = published['/imu/baseplate']
+    np.testing.assert_array_equal(v, [m.linear_acceleration.z for m in imus])
+    np.testing.assert_array_equal(t, [h.stamp_ns(m.header.stamp) for m in imus])
+    t, v = rows['/qc/thd_mean']
+    assert list(v) == [published['/sweep_qc'][0].thd_mean] and list(t) == [10**9]
+
+
+def test_frequency_response_is_nondimensional_and_poincare_points(converted):
+    out, published, _ = converted
+    from rerun.chunk import RrdReader
+    model = published['/contact_model'][0]
+    zs2 = model.static_settlement
+    strips = {}
+    for chunk in RrdReader(str(out / 'run.rrd')).stream():
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if name in ('LineStrips2D:strips', 'Points2D:positions'):
+                strips[str(chunk.entity_path)] = batch.column(name).to_pylist()[-1]
+    latest = published['/frequency_response'][-1]
+    z2 = np.array(strips['/frequency_response/sweep_1_up/z2'][0])
+    np.testing.assert_allclose(z2[:, 0], latest.omega, rtol=1e-6)
+    # Paper's x2 amplitude = z2 amplitude / zs2, drawn upwards (stored negated).
+    np.testing.assert_allclose(-z2[:, 1], np.asarray(latest.amplitude_z2) / zs2, rtol=1e-6)
+    jump = published['/jump_events'][0]
+    marker = np.array(strips['/' + rl.JUMPS][0])
+    np.testing.assert_allclose(marker, [[jump.omega, -jump.amplitude_before / zs2],
+                                        [jump.omega, -jump.amplitude_after / zs2]], rtol=1e-6)
+    section = published['/poincare_section'][0]
+    points = np.array(strips['/' + rl.POINCARE])
+    np.testing.assert_allclose(points[:, 0], section.x2, rtol=1e-6)
+    np.testing.assert_allclose(-points[:, 1], section.x2_dot, rtol=1e-6, atol=1e-7)
+
+
+def test_ros_time_timeline_without_clock(tmp_path):
+    published = sample_bag(tmp_path / 'bag', with_clock=False)
+    report = mcap_to_rrd.convert(tmp_path / 'bag' / 'bag_0.mcap', tmp_path / 'x.rrd')
+    assert report.timeline == rl.ROS_TIME
+    rows = h.rrd_scalar_rows(tmp_path / 'x.rrd')
+    t, _ = rows['/drive/force']
+    np.testing.assert_array_equal(t, block_series(published['/drive'], 'force')[0])
+
+
+def test_cli_command(tmp_path, capsys):
+    sample_bag(tmp_path / 'bag', with_clock=False)
+    parser = argparse.ArgumentParser()
+    mcap_to_rrd.add_arguments(parser)
+    assert mcap_to_rrd.run(parser.parse_args([str(tmp_path / 'bag')])) == 0
+    text = capsys.readouterr().out
+    assert (tmp_path / 'bag.rrd').exists()
+    assert re.search(rf'^\s+/vibrator_state\s+{N_STATE}$', text, re.M), text
+    assert 'timeline ros_time' in text
+    model = h.contact_model()
+    assert f'contact model: k = {model.k:.6g} N/m^n, n = {model.n:.4f}' in text
+    assert 'jumps: 1\n  sweep 1: down jump of baseplate at 27.500 Hz' in text
+    assert mcap_to_rrd.run(parser.parse_args([str(tmp_path / 'missing')])) == 1
+    (tmp_path / 'junk.mcap').write_bytes(b'not an mcap file')
+    assert mcap_to_rrd.run(parser.parse_args([str(tmp_path / 'junk.mcap')])) == 1
+
+
+def test_sample_times_and_validation():
+    t = rl.sample_times_ns(10**9, 2000.0, 4)
+    np.testing.assert_array_equal(t, [10**9, 10**9 + 500_000, 10**9 + 1_000_000,
+                                      10**9 + 1_500_000])
+    # 3 kHz: rounding per sample, no accumulated drift after a million samples.
+    t = rl.sample_times_ns(0, 3000.0, 10**6 + 1)
+    assert t[-1] == round(10**6 * 1e9 / 3000.0)
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match='sample_rate'):
+            rl.sample_times_ns(0, bad, 3)
+    with pytest.raises(ValueError, match='timeline'):
+        rl.default_blueprint('wall')
+    with pytest.raises(ValueError, match='timeline'):
+        rl.RerunLayout(None, timeline='wall')
+
+
+def test_malformed_block_is_rejected_whole():
+    import rerun as rr
+    rec = rr.RecordingStream('test_malformed')
+    rec.memory_recording()
+    layout = rl.RerunLayout(rec)
+    m = h.state_block(0)
+    m.z2 = m.z2[:-1]
+    with pytest.raises(ValueError, match='z2: 99'):
+        layout.log('/vibrator_state', 'vibrator_msgs/msg/VibratorState', m)
+    assert layout.pending_rows == 0
+    assert layout.log('/x', 'std_msgs/msg/String', object()) is False
+    assert layout.skipped == {'std_msgs/String': 1}
+    assert rl.HANDLED_TYPES == frozenset(layout._handlers)
+
+
+def test_drive_without_frequency_logs_the_force_only():
+    import rerun as rr
+    rec = rr.RecordingStream('test_drive')
+    rec.memory_recording()
+    layout = rl.RerunLayout(rec)
+    m = h.drive_block(0)
+    m.frequency = []
+    layout.log('/drive', 'vibrator_msgs/msg/DriveBlock', m)
+    layout.flush()
+    assert layout.rows == {'drive/force': len(m.force)}
+    m.frequency = [1.0]
+    with pytest.raises(ValueError, match='frequency: 1'):
+        layout.log('/drive', 'vibrator_msgs/msg/DriveBlock', m)
