@@ -31,7 +31,8 @@ class Recording:
         return np.concatenate([np.asarray(getattr(m, name)) for m in self.state])
 
     def state_index(self):
-        return np.concatenate([m.first_sample_index + np.arange(len(m.z1)) *
+        """Internal (10 kHz) sample index of every state sample."""
+        return np.concatenate([(m.first_sample_index + np.arange(len(m.z1))) *
                                int(round(10000.0 / m.sample_rate)) for m in self.state])
 
     def accel_array(self, frame, name='acceleration'):
@@ -89,16 +90,18 @@ def run_sim_time_sweep(node_process, make_node, executor, *, sim_args=(), gen_ar
             i.node_name for i in probe.get_subscriptions_info_by_topic('/vibrator_state')},
             20.0, 'the analysis node to subscribe')
     # The generator starts once both the simulator and this probe listen to the drive.
+    listeners = 'simulator,recording_probe' + (',analysis' if analysis_args is not None else '')
     gen = node_process('vibrator_sim', 'sweep_generator',
                        ['--ros-args', '-p', 'use_sim_time:=true',
-                        '-p', 'autostart_wait_for:=simulator,recording_probe', *gen_args])
+                        '-p', f'autostart_wait_for:={listeners}', *gen_args])
 
     def finished():
         if done is not None:
             return done(rec)
-        return rec.state and rec.state[-1].first_sample_index >= end_index
+        return rec.state and rec.state_index()[-1] >= end_index
     try:
         spin_until(executor, finished, timeout, 'the end of the run')
+        drain(executor, rec)
     except TimeoutError as e:
         logs = '\n'.join(f'--- {p.cmd[0]}\n{p.output[-3000:]}' for p in (sim, gen, *extra))
         raise TimeoutError(f'{e}\n{logs}') from None
@@ -108,6 +111,24 @@ def run_sim_time_sweep(node_process, make_node, executor, *, sim_args=(), gen_ar
     for proc in (gen, sim, *extra):
         assert proc.stop() == 0, proc.output
     return rec, sim.output, gen.output
+
+
+def drain(executor, rec, quiet=0.5, timeout=20.0):
+    """Spin until no message arrived for ``quiet`` s: the executor serves topics in no fixed
+    order, so one topic's backlog may still be queued when another one's condition is met."""
+    import time
+
+    def total():
+        return (len(rec.state) + len(rec.drive) + sum(map(len, rec.accel.values()))
+                + len(rec.response) + len(rec.qc))
+    deadline = time.monotonic() + timeout
+    last, last_change = total(), time.monotonic()
+    while time.monotonic() - last_change < quiet:
+        if time.monotonic() > deadline:
+            raise TimeoutError('messages kept coming while draining')
+        executor.spin_once(timeout_sec=0.05)
+        if total() != last:
+            last, last_change = total(), time.monotonic()
 
 
 @contextlib.contextmanager

@@ -54,6 +54,9 @@ def test_field_test_sweep_is_bit_identical_across_runs_and_to_offline(_two_runs)
         assert np.array_equal(a.accel_array(frame)[:m], b.accel_array(frame)[:m]), frame
 
     # The same drive through the core, offline, gives the same numbers.
+    starts = np.array([blk.first_sample_index for blk in a.drive])
+    lengths = np.array([len(blk.force) for blk in a.drive])
+    assert np.array_equal(starts[1:], starts[:-1] + lengths[:-1]), 'the probe lost drive blocks'
     engine = offline_engine()
     for blk in a.drive:
         assert engine.submit(from_time(blk.first_sample_time), blk.sample_rate,
@@ -116,7 +119,7 @@ def test_lightly_damped_resonance_is_at_omega_1(tmp_path_factory):
             sim_args=['-p', 'plant.xi1:=0.01', '-p', 'plant.xi2:=0.05'],
             gen_args=['-p', 'amplitude.force:=10000.0', '-p', 'listen_time:=0.0'])[0]
     a2 = np.concatenate([np.asarray(m.acceleration_ideal) for m in rec.accel['baseplate']])
-    accel_index = np.concatenate([m.first_sample_index + 5 * np.arange(len(m.acceleration))
+    accel_index = np.concatenate([5 * (m.first_sample_index + np.arange(len(m.acceleration)))
                                   for m in rec.accel['baseplate']])
     freq = np.concatenate([np.asarray(b.frequency) for b in rec.drive])
     drive_index = np.concatenate([int(round(from_time(b.first_sample_time) * RATE))

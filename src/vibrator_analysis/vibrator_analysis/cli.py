@@ -14,6 +14,8 @@ COMMANDS = {
                       'Table 2 contact study: (k, n) by FE and BEM, Fig. 7, sensitivities'),
     'free-vibration': ('vibrator_analysis.commands.free_vibration',
                        'Undamped free vibration versus initial displacement (paper Fig. 8)'),
+    'mcap-to-rrd': ('vibrator_analysis.commands.mcap_to_rrd',
+                    'Convert a recorded bag (.mcap or bag directory) to a Rerun .rrd'),
     'mcap-recover': ('vibrator_analysis.commands.mcap_recover',
                      'Recover the complete chunks of a killed MCAP recording into a new bag'),
 }

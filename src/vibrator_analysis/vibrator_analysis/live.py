@@ -156,7 +156,7 @@ class LiveAnalysis:
         t = t0 + np.arange(n) / fs
         f, phase, peak = self._lookup(t)
         z1, z2 = np.asarray(z1, float), np.asarray(z2, float)
-        if self._full_drive(peak):
+        if f.any() and self._full_drive(peak):
             _, jumps = self.envelope.update(t, f, z1, z2,
                                             in_contact=np.asarray(in_contact) > 0)
             out += [('jump', j) for j in jumps]

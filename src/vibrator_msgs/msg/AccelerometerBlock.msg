@@ -3,7 +3,7 @@
 
 std_msgs/Header header        # [s] stamp: time of the first sample; frame_id: sensor frame
 float64 sample_rate           # [Hz] sensor output rate
-uint64 first_sample_index     # [1] index of the first sample since the simulator started
+uint64 first_sample_index     # [1] index of acceleration[0] in this topic's stream at sample_rate
 float64[] acceleration        # [m/s^2] measured: filtered, scaled, biased, noisy, clipped
 float64[] acceleration_ideal  # [m/s^2] the same anti-alias filter, no sensor errors
 uint8[] clipped               # [1] 1 where the measured sample hit the sensor range

@@ -3,7 +3,7 @@
 
 std_msgs/Header header        # [s] stamp: time of the first sample; frame_id: "baseplate"
 float64 sample_rate           # [Hz] rate of the samples
-uint64 first_sample_index     # [1] index of the first sample since the simulator started
+uint64 first_sample_index     # [1] index of z1[0] in this topic's stream at sample_rate (0 = start)
 float64[] z1                  # [m] reaction-mass displacement
 float64[] z1_dot              # [m/s] reaction-mass velocity
 float64[] z1_ddot             # [m/s^2] reaction-mass acceleration

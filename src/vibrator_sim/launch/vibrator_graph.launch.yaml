@@ -13,6 +13,15 @@ launch:
 - arg:
     name: use_sim_time
     default: "false"
+- arg:
+    name: rrd_path
+    default: runs/vibrator.rrd
+- arg:
+    name: run_once
+    default: "false"
+- arg:
+    name: wait_for
+    default: simulator
 
 - node:
     pkg: vibrator_sim
@@ -32,15 +41,21 @@ launch:
     - from: $(var config_dir)/field_test.yaml
     - from: $(var config_dir)/simulator.yaml
 
+# The drive source: when it ends (run_once:=true, after its sweeps), the graph shuts down.
 - node:
     pkg: vibrator_sim
     exec: sweep_generator
     name: sweep_generator
+    on_exit: shutdown
     param:
     - from: $(var config_dir)/field_test.yaml
     - from: $(var config_dir)/sweep_generator.yaml
     - name: use_sim_time
       value: $(var use_sim_time)
+    - name: exit_when_done
+      value: $(var run_once)
+    - name: autostart_wait_for
+      value: $(var wait_for)
 
 - node:
     pkg: vibrator_analysis
@@ -70,5 +85,7 @@ launch:
     param:
     - from: $(var config_dir)/field_test.yaml
     - from: $(var config_dir)/rerun_bridge.yaml
+    - name: rrd_path
+      value: $(var rrd_path)
     - name: use_sim_time
       value: $(var use_sim_time)

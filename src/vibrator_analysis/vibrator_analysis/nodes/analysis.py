@@ -32,7 +32,7 @@ TOPIC_JUMPS = 'jump_events'
 TOPIC_SECTION = 'poincare_section'
 TOPIC_QC = 'sweep_qc'
 TOPIC_DIAGNOSTICS = '/diagnostics'
-QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                       reliability=ReliabilityPolicy.RELIABLE)
 QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,

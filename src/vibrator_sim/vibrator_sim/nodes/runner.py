@@ -8,6 +8,7 @@ from vibrator_sim.params import ParameterRangeError
 
 EXIT_BAD_PARAMETER = 2
 SPIN_PERIOD = 0.1  # s
+SHUTDOWN_TIMEOUT = 2.0  # s
 
 
 def run_node(node_class, args=None, executor_class=SingleThreadedExecutor):
@@ -20,6 +21,7 @@ def run_node(node_class, args=None, executor_class=SingleThreadedExecutor):
     """
     rclpy.init(args=args)
     node = None
+    executor = None
     code = 0
     try:
         executor = executor_class()
@@ -46,5 +48,9 @@ def run_node(node_class, args=None, executor_class=SingleThreadedExecutor):
             if close is not None:
                 close()
             node.destroy_node()
+        if executor is not None:
+            # A multi-threaded executor's worker threads are not daemons: without this the
+            # interpreter waits for them at exit.
+            executor.shutdown(timeout_sec=SHUTDOWN_TIMEOUT)
         rclpy.try_shutdown()
     return code

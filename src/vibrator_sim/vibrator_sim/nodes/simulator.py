@@ -44,7 +44,7 @@ TOPIC_EVENTS = 'vibrator_events'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 TOPIC_CLOCK = '/clock'
 
-QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                       reliability=ReliabilityPolicy.RELIABLE)
 QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
@@ -223,7 +223,7 @@ class SimulatorNode(Node):
         msg.header.stamp = self._stamp(base, first_index)
         msg.header.frame_id = 'baseplate'
         msg.sample_rate = self.engine.rate / self.engine.state_decimation
-        msg.first_sample_index = first_index
+        msg.first_sample_index = first_index // self.engine.state_decimation
         for name, col in (('z1', rt.COL_Z1), ('z1_dot', rt.COL_Z1_DOT),
                           ('z1_ddot', rt.COL_Z1_DDOT), ('z2', rt.COL_Z2),
                           ('z2_dot', rt.COL_Z2_DOT), ('z2_ddot', rt.COL_Z2_DDOT),
@@ -248,7 +248,7 @@ class SimulatorNode(Node):
             msg.header.stamp = self._stamp(base, first)
             msg.header.frame_id = frame
             msg.sample_rate = fs
-            msg.first_sample_index = first
+            msg.first_sample_index = first // self.engine.accel_decimation
             msg.acceleration = samples.measured.tolist()
             msg.acceleration_ideal = samples.ideal.tolist()
             msg.clipped = samples.clipped.astype(np.uint8).tobytes()

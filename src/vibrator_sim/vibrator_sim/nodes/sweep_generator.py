@@ -11,6 +11,7 @@ Services: ``start_sweep`` (vibrator_msgs/StartSweep) and ``stop_sweep`` (StopSwe
 tapers the drive to zero over ``sweep.taper``).
 """
 import math
+import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -32,9 +33,10 @@ TOPIC_DRIVE = 'drive'
 SERVICE_START = 'start_sweep'
 SERVICE_STOP = 'stop_sweep'
 # Reliable and volatile, the contract for any drive source (README, "Drive topic contract").
-QOS_DRIVE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+QOS_DRIVE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                        reliability=ReliabilityPolicy.RELIABLE)
 EXIT_MARGIN = 0.5  # s after the last sample before exit_when_done shuts the node down
+AUTOSTART_TIMEOUT = 60.0  # s of waiting for autostart_wait_for before starting anyway
 
 
 def sweep_spec(p, hold_down):
@@ -104,6 +106,7 @@ class SweepGeneratorNode(Node):
             f"{p['sweep.f_high']:g} Hz")
         self.get_logger().info(f'sweep generator: {what}, {self.fs:g} Hz in blocks of '
                                f'{self.block_size} samples, repeat {p["repeat_count"]}')
+        self.created = time.monotonic()
         self.autostart_pending = p['autostart']
         if self.autostart_pending and p['autostart_wait_for']:
             self.get_logger().info(f"autostart: waiting for {p['autostart_wait_for']!r} to "
@@ -155,7 +158,12 @@ class SweepGeneratorNode(Node):
         listening = {i.node_name
                      for i in self.get_subscriptions_info_by_topic(self.pub.topic_name)}
         if not wanted <= listening:
-            return
+            waited = time.monotonic() - self.created
+            if waited < AUTOSTART_TIMEOUT:
+                return
+            self.get_logger().warning(f'autostart: still no subscription from '
+                                      f'{sorted(wanted - listening)} after {waited:.0f} s: '
+                                      'starting anyway')
         self.autostart_pending = False
         ok, message = self.start(self.params['repeat_count'])
         self.get_logger().info(message)
