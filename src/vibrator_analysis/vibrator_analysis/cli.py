@@ -14,6 +14,8 @@ COMMANDS = {
                       'Table 2 contact study: (k, n) by FE and BEM, Fig. 7, sensitivities'),
     'free-vibration': ('vibrator_analysis.commands.free_vibration',
                        'Undamped free vibration versus initial displacement (paper Fig. 8)'),
+    'reproduce': ('vibrator_analysis.commands.reproduce',
+                  "Reproduce the paper's Figs. 8-18 for the exact and Taylor models"),
     'mcap-to-rrd': ('vibrator_analysis.commands.mcap_to_rrd',
                     'Convert a recorded bag (.mcap or bag directory) to a Rerun .rrd'),
     'mcap-recover': ('vibrator_analysis.commands.mcap_recover',

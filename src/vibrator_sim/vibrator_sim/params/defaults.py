@@ -17,7 +17,7 @@ def config_dir():
         path = os.path.join(get_package_share_directory('vibrator_sim'), 'config')
         if os.path.isdir(path):
             return path
-    except (ImportError, LookupError):
+    except (ImportError, LookupError, OSError):  # OSError: AMENT_PREFIX_PATH unset
         pass
     here = os.path.dirname(os.path.abspath(__file__))
     return os.path.normpath(os.path.join(here, '..', '..', 'config'))
