@@ -25,5 +25,5 @@ sweep_generator:
       file: ""                # .csv (t, force) or .mcap / bag directory with DriveBlocks
       topic: /drive
     lead_time: 0.1            # s
-    lookahead: 0.1            # s
+    lookahead: 0.5            # s, slack against a busy machine
     exit_when_done: false

@@ -1,7 +1,9 @@
 """`make run`: the paper's field-test sweep through the whole graph, logged to MCAP and Rerun.
 
 Starts the graph of ``vibrator_graph.launch.yaml`` (the same file ``ros2 launch`` uses) with
-the project's launcher, waits for the one 20 s sweep to end, and prints a summary read back
+the project's launcher, on simulated time (the simulator publishes /clock and advances in
+lock-step with the drive, so the run is deterministic and nothing is late on a busy machine),
+waits for the one 20 s sweep to end, and prints a summary read back
 from the recorded bag: topics and message counts, the contact model, detected jumps, the
 sweep QC, and where the outputs are.
 """
@@ -79,7 +81,7 @@ def main():
     print(f'field-test sweep, outputs in {os.path.relpath(run_dir, ROOT)}/')
     code = launcher.launch(launcher.default_launch_file(), {
         'output_dir': run_dir, 'rrd_path': rrd_path, 'run_once': 'true',
-        'wait_for': CONSUMERS})
+        'wait_for': CONSUMERS, 'clock_mode': 'sim_time', 'use_sim_time': 'true'})
     if code != 0:
         print(f'the graph ended with exit code {code}', file=sys.stderr)
     return summary(run_dir, rrd_path) or code

@@ -29,7 +29,11 @@ def test_arguments_override_defaults_and_unknown_ones_fail():
     variables, nodes = launcher.parse_launch(installed_launch_file(), {'output_dir': '/tmp/x'})
     assert variables['output_dir'] == '/tmp/x'
     recorder = next(n for n in nodes if n['name'] == 'recorder')
-    assert 'output_dir:=/tmp/x' in recorder['cmd']
+    import yaml
+    inline = recorder['cmd'][-1]
+    assert recorder['cmd'][-2] == '--params-file'
+    with open(inline, encoding='utf-8') as f:
+        assert yaml.safe_load(f)['recorder']['ros__parameters']['output_dir'] == '/tmp/x'
     with pytest.raises(launcher.LaunchError, match='unknown launch arguments: nope'):
         launcher.parse_launch(installed_launch_file(), {'nope': '1'})
 

@@ -14,6 +14,9 @@ launch:
     name: use_sim_time
     default: "false"
 - arg:
+    name: clock_mode
+    default: real_time
+- arg:
     name: rrd_path
     default: runs/vibrator.rrd
 - arg:
@@ -40,6 +43,8 @@ launch:
     param:
     - from: $(var config_dir)/field_test.yaml
     - from: $(var config_dir)/simulator.yaml
+    - name: clock_mode
+      value: $(var clock_mode)
 
 # The drive source: when it ends (run_once:=true, after its sweeps), the graph shuts down.
 - node:

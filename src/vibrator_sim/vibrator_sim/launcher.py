@@ -96,21 +96,44 @@ def _node_command(body, variables):
         raise LaunchError(f'executable {path} not found')
     cmd = [path] + shlex.split(substitute(body.get('args', ''), variables))
     ros = ['--ros-args']
-    if 'name' in body:
-        ros += ['-r', f'__node:={substitute(body["name"], variables)}']
+    name = substitute(body['name'], variables) if 'name' in body else None
+    if name:
+        ros += ['-r', f'__node:={name}']
     if 'namespace' in body:
         ros += ['-r', f'__ns:={substitute(body["namespace"], variables)}']
+    inline = {}
     for p in body.get('param', []):
         if 'from' in p:
             ros += ['--params-file', substitute(p['from'], variables)]
         else:
-            ros += ['-p', f'{p["name"]}:={substitute(p["value"], variables)}']
+            inline[p['name']] = yaml.safe_load(substitute(p['value'], variables))
+    if inline:
+        # As launch_ros does: name/value parameters go into a params file of their own,
+        # under the node's name and after the other files, so that they win over both the
+        # files' node sections and their /** sections (a plain -p is a /** rule and loses
+        # against a node section).
+        ros += ['--params-file', _inline_params_file(name or exe, inline)]
     for r in body.get('remap', []):
         ros += ['-r', f'{substitute(r["from"], variables)}:={substitute(r["to"], variables)}']
     on_exit = body.get('on_exit', '')
     if on_exit not in ('', 'shutdown'):
         raise LaunchError(f'node {body.get("name")!r}: unsupported on_exit {on_exit!r}')
     return {'name': body.get('name', exe), 'cmd': cmd + ros, 'shutdown_on_exit': bool(on_exit)}
+
+
+def _inline_params_file(node_name, params):
+    import tempfile
+    tree = {}
+    for dotted, value in params.items():
+        level = tree
+        *parents, leaf = dotted.split('.')
+        for part in parents:
+            level = level.setdefault(part, {})
+        level[leaf] = value
+    fd, path = tempfile.mkstemp(prefix=f'launch_params_{node_name}_', suffix='.yaml')
+    with os.fdopen(fd, 'w', encoding='utf-8') as f:
+        yaml.safe_dump({node_name: {'ros__parameters': tree}}, f)
+    return path
 
 
 def _stop(procs):

@@ -96,6 +96,9 @@ class SimulatorNode(Node):
             self.wall_start = None
             self.create_timer(SIM_TIME_TICK, self.sim_time_callback, clock=STEADY)
         else:
+            # Internal index 0 is now, and the timer ticks at now + k * block_period, so each
+            # block is due exactly at a tick and the jitter is the timer's lateness alone.
+            self.origin = self._now()
             self.create_timer(p['state.block_period'], self.real_time_callback)
         self.create_timer(DIAGNOSTICS_PERIOD, self.diagnostics_callback, clock=STEADY)
         self.get_logger().info(

@@ -107,6 +107,7 @@ class SweepGeneratorNode(Node):
         self.get_logger().info(f'sweep generator: {what}, {self.fs:g} Hz in blocks of '
                                f'{self.block_size} samples, repeat {p["repeat_count"]}')
         self.created = time.monotonic()
+        self.clock_seen = (None, time.monotonic())   # last clock reading, and when it changed
         self.autostart_pending = p['autostart']
         if self.autostart_pending and p['autostart_wait_for']:
             self.get_logger().info(f"autostart: waiting for {p['autostart_wait_for']!r} to "
@@ -180,10 +181,16 @@ class SweepGeneratorNode(Node):
             block = seq.next_block()
             self._publish(block, t_block)
             self.next_sweep_id = seq.sweep_id
-        if (self.params['exit_when_done'] and seq is not None and seq.done
-                and now > (self.last_sample_time or 0.0) + EXIT_MARGIN):
-            self.get_logger().info('sweep sequence done: shutting down (exit_when_done)')
-            self.context.try_shutdown()
+        if now != self.clock_seen[0]:
+            self.clock_seen = (now, time.monotonic())
+        if self.params['exit_when_done'] and seq is not None and seq.done:
+            # Done once the clock has passed the last sample, or, on sim time, once the clock
+            # stands still: the simulator advances only while there is drive to apply.
+            passed = now > (self.last_sample_time or 0.0) + EXIT_MARGIN
+            stalled = time.monotonic() - self.clock_seen[1] > EXIT_MARGIN
+            if passed or (stalled and self.get_clock().ros_time_is_active):
+                self.get_logger().info('sweep sequence done: shutting down (exit_when_done)')
+                self.context.try_shutdown()
 
     def _publish(self, block, t0):
         msg = DriveBlock()
