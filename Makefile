@@ -11,13 +11,14 @@ STAMPS := .stamps
 SOURCES := $(shell find src config -path '*/__pycache__' -prune -o -type f -print 2>/dev/null)
 PYTEST_ARGS ?=
 
-.PHONY: help setup run test bench lock clean distclean
+.PHONY: help setup run test bench lock screenshot clean distclean
 
 help:
 	@echo 'make run    set up what is missing, then run the field-test sweep (MCAP + Rerun)'
 	@echo 'make test   set up what is missing, then run the test suite'
 	@echo 'make bench  run the benchmarks (docs/performance.md)'
 	@echo 'make lock   regenerate requirements.lock from requirements.in'
+	@echo 'make screenshot RRD=file.rrd   render an .rrd in headless Chromium (installs it)'
 
 setup: $(STAMPS)/build env.sh
 
@@ -41,7 +42,15 @@ run: setup
 	. ./env.sh && python tools/run_field_test.py
 
 bench: setup
-	. ./env.sh && for b in benchmarks/bench_*.py; do echo "== $$b"; python "$$b"; done
+	. ./env.sh && for b in benchmarks/bench_*.py; do echo "== $$b"; python "$$b" || exit 1; done
+
+# Looking at a recording as a person would: Debian's Chromium driven by playwright-core.
+screenshot: setup
+	@command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium)
+	@test -d .cache/playwright/node_modules/playwright-core || (mkdir -p .cache/playwright && \
+	  cd .cache/playwright && npm init -y >/dev/null && npm install --no-audit --no-fund \
+	  playwright-core@1.64.1)
+	. ./env.sh && python tools/screenshot_rrd.py $(or $(RRD),$(lastword $(sort $(wildcard runs/field_test_*/field_test.rrd))))
 
 lock:
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
