@@ -8,7 +8,7 @@ from vibrator_sim.dynamics.params import dimensional_from_field_test
 from vibrator_sim.nodes.conversions import from_time
 from vibrator_sim.params import load_defaults
 from vibrator_sim.params.schemas import NODES
-from vibrator_sim.realtime.engine import SimulationEngine
+from vibrator_sim.realtime.engine import engine_from_parameters
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -24,15 +24,7 @@ def offline_engine():
     p = simulator_defaults()
     plant = dimensional_from_field_test({k[6:]: v for k, v in p.items()
                                          if k.startswith('plant.')})
-    return SimulationEngine(
-        plant, model=p['model'], rate_hz=p['internal_rate'], substeps=p['substeps'],
-        state_rate=p['state.sample_rate'], stroke=p['limits.stroke'],
-        gap_policy=p['drive.gap_policy'], max_force=p['drive.max_force'],
-        buffer_s=60.0,
-        accel={'sample_rate': p['accelerometer.sample_rate'], 'range': p['accelerometer.range'],
-               'noise_density': p['accelerometer.noise_density'],
-               'sensitivity_error': p['accelerometer.sensitivity_error'],
-               'bias': p['accelerometer.bias'], 'seed': p['accelerometer.seed']})
+    return engine_from_parameters(p, plant, buffer_s=60.0)
 
 
 @pytest.fixture(scope='module')

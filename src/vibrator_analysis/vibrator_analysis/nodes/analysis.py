@@ -9,18 +9,18 @@ Subscribes ``vibrator_state`` (VibratorState), ``drive`` (DriveBlock) and ``cont
 import math
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from vibrator_msgs.msg import (ContactModel, DriveBlock, FrequencyResponse, JumpEvent,
                                PoincareSection, SweepQC, VibratorState)
 
 from vibrator_analysis.live import LiveAnalysis
 from vibrator_sim.dynamics.params import dimensional_from_field_test
-from vibrator_sim.nodes.conversions import from_time, plant_values, to_time
+from vibrator_sim.nodes.conversions import diagnostic_array, from_time, plant_values, to_time
 from vibrator_sim.nodes.node_params import declare_node_parameters
+from vibrator_sim.nodes.qos import QOS_DATA, QOS_LATCHED
 from vibrator_sim.nodes.runner import run_node
 
 NODE_NAME = 'analysis'
@@ -32,11 +32,6 @@ TOPIC_JUMPS = 'jump_events'
 TOPIC_SECTION = 'poincare_section'
 TOPIC_QC = 'sweep_qc'
 TOPIC_DIAGNOSTICS = '/diagnostics'
-QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                      reliability=ReliabilityPolicy.RELIABLE)
-QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD = 1.0  # s
 STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
@@ -196,12 +191,8 @@ class AnalysisNode(Node):
                   'busy_ms_per_block': f'{1e3 * self.busy_s / max(self.blocks, 1):.3f}',
                   'lag_s': f'{self.lag_s:.4f}', 'jumps': str(self.counts['jumps']),
                   'sections': str(self.counts['sections']), 'sweeps': str(self.counts['sweeps'])}
-        status = DiagnosticStatus(level=DiagnosticStatus.OK, name=f'{self.get_name()}: live',
-                                  message='running', hardware_id='vibrator_sim',
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self._stamp()
-        self.pub_diag.publish(msg)
+        self.pub_diag.publish(diagnostic_array(self._stamp(), f'{self.get_name()}: live',
+                                               DiagnosticStatus.OK, 'running', values))
 
 
 def main(args=None):

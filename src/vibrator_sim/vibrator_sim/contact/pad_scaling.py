@@ -69,4 +69,6 @@ def omega_s(n, Ft, m2, zs2):
 
 def taylor_coefficients(n):
     """(a2, a3) = ((n-1)/2, (n-1)(n-2)/6) of the cubic contact term (paper Eq. 7)."""
-    return (n - 1.0) / 2.0, (n - 1.0) * (n - 2.0) / 6.0
+    from vibrator_sim.dynamics.restoring import taylor_coefficients as coefficients
+    a2, a3 = coefficients(n)
+    return float(a2), float(a3)

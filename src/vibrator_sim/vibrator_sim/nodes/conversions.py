@@ -18,3 +18,14 @@ def from_time(stamp):
 def plant_values(params):
     """The ``plant.*`` parameters of a node as a mapping without the prefix."""
     return {k.split('.', 1)[1]: v for k, v in params.items() if k.startswith('plant.')}
+
+
+def diagnostic_array(stamp, name, level, message, values):
+    """A one-status ``DiagnosticArray`` with ``values`` (a dict) as key-value pairs."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    status = DiagnosticStatus(level=level, name=name, message=message,
+                              hardware_id='vibrator_sim',
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = stamp
+    return msg

@@ -14,11 +14,10 @@ keeps the last good model published.
 import math
 import threading
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from vibrator_msgs.msg import ContactModel
 from vibrator_msgs.srv import RecomputeContactModel
 
@@ -28,17 +27,15 @@ from vibrator_sim.contact.materials import Material
 from vibrator_sim.contact.power_law_fit import FitWindow
 from vibrator_sim.dynamics.params import dimensional_from_field_test
 from vibrator_sim.dynamics.restoring import taylor_coefficients
-from vibrator_sim.nodes.conversions import plant_values
+from vibrator_sim.nodes.conversions import diagnostic_array, plant_values
 from vibrator_sim.nodes.node_params import declare_node_parameters
+from vibrator_sim.nodes.qos import QOS_LATCHED
 from vibrator_sim.nodes.runner import run_node
 
 NODE_NAME = 'ground_model'
 TOPIC_CONTACT = 'contact_model'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 SERVICE_RECOMPUTE = 'recompute_contact_model'
-QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POLL_PERIOD = 0.1          # s, how often the worker's state is looked at
 DIAGNOSTICS_PERIOD = 1.0   # s
 SERVICE_TIMEOUT = 3600.0   # s, longest a recompute request waits for its solve
@@ -241,13 +238,9 @@ class GroundModelNode(Node):
                   'last_error': error}
         if good is not None:
             values.update(k=f'{good.k:.6g}', n=f'{good.n:.6g}', cache_key=good.cache_key)
-        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: contact model',
-                                  message=error or (message if busy else 'ok'),
-                                  hardware_id='vibrator_sim',
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(msg)
+        self.pub_diag.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'{self.get_name()}: contact model', level,
+            error or (message if busy else 'ok'), values))
 
 
 def main(args=None):

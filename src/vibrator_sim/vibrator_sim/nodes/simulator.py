@@ -15,11 +15,10 @@ are :class:`vibrator_sim.realtime.engine.SimulationEngine`.
 """
 import math
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from vibrator_msgs.msg import (AccelerometerBlock, ContactModel, DriveBlock, VibratorEvent,
@@ -27,10 +26,11 @@ from vibrator_msgs.msg import (AccelerometerBlock, ContactModel, DriveBlock, Vib
 
 from vibrator_sim.dynamics import stepper as rt
 from vibrator_sim.dynamics.params import dimensional_from_field_test
-from vibrator_sim.nodes.conversions import from_time, plant_values, to_time
+from vibrator_sim.nodes.conversions import diagnostic_array, from_time, plant_values, to_time
 from vibrator_sim.nodes.node_params import declare_node_parameters
+from vibrator_sim.nodes.qos import QOS_DATA, QOS_LATCHED
 from vibrator_sim.nodes.runner import run_node
-from vibrator_sim.realtime.engine import SimulationEngine
+from vibrator_sim.realtime.engine import engine_from_parameters, SimulationEngine
 from vibrator_sim.realtime.health import JitterStats
 
 NODE_NAME = 'simulator'
@@ -44,11 +44,6 @@ TOPIC_EVENTS = 'vibrator_events'
 TOPIC_DIAGNOSTICS = '/diagnostics'
 TOPIC_CLOCK = '/clock'
 
-QOS_DATA = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                      reliability=ReliabilityPolicy.RELIABLE)
-QOS_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_PERIOD = 1.0   # s
 SIM_TIME_TICK = 0.001      # s of wall time between sim_time work slices
 SIM_TIME_SLICE = 0.02      # s of wall time spent stepping per slice at most
@@ -63,14 +58,7 @@ class SimulatorNode(Node):
         self.params = p = declare_node_parameters(self, NODE_NAME, cross_check=_check_rates)
         self.plant = dimensional_from_field_test(plant_values(p))
         self.sim_time = p['clock_mode'] == 'sim_time'
-        self.engine = SimulationEngine(
-            self.plant, model=p['model'], rate_hz=p['internal_rate'], substeps=p['substeps'],
-            state_rate=p['state.sample_rate'], stroke=p['limits.stroke'],
-            gap_policy=p['drive.gap_policy'], max_force=p['drive.max_force'],
-            accel={'sample_rate': p['accelerometer.sample_rate'], 'range': p['accelerometer.range'],
-                   'noise_density': p['accelerometer.noise_density'],
-                   'sensitivity_error': p['accelerometer.sensitivity_error'],
-                   'bias': p['accelerometer.bias'], 'seed': p['accelerometer.seed']})
+        self.engine = engine_from_parameters(p, self.plant)
         self.block_n = max(1, int(round(p['state.block_period'] * p['internal_rate'])))
         self._warm_up()
         self.pending_plant = None
@@ -306,12 +294,9 @@ class SimulatorNode(Node):
             'clipped_baseplate': str(self.clipped['baseplate']),
             'contact_k': f'{self.plant.k:.6g}', 'contact_n': f'{self.plant.n:.6g}',
         }
-        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: real-time health',
-                                  message=message, hardware_id='vibrator_sim',
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(msg)
+        self.pub_diag.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'{self.get_name()}: real-time health', level,
+            message, values))
 
 
 def _check_rates(values):

@@ -14,9 +14,9 @@ import math
 import time
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from vibrator_msgs.msg import DriveBlock
 from vibrator_msgs.srv import StartSweep, StopSweep
 
@@ -24,8 +24,9 @@ from vibrator_sim.dynamics.params import dimensional_from_field_test
 from vibrator_sim.excitation import sweep as sw
 from vibrator_sim.excitation.recorded import load_signal
 from vibrator_sim.excitation.sequence import SweepSequence
-from vibrator_sim.nodes.conversions import plant_values, to_time
+from vibrator_sim.nodes.conversions import plant_values
 from vibrator_sim.nodes.node_params import declare_node_parameters
+from vibrator_sim.nodes.qos import QOS_DATA
 from vibrator_sim.nodes.runner import run_node
 
 NODE_NAME = 'sweep_generator'
@@ -33,8 +34,7 @@ TOPIC_DRIVE = 'drive'
 SERVICE_START = 'start_sweep'
 SERVICE_STOP = 'stop_sweep'
 # Reliable and volatile, the contract for any drive source (README, "Drive topic contract").
-QOS_DRIVE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                       reliability=ReliabilityPolicy.RELIABLE)
+QOS_DRIVE = QOS_DATA
 EXIT_MARGIN = 0.5  # s after the last sample before exit_when_done shuts the node down
 AUTOSTART_TIMEOUT = 60.0  # s of waiting for autostart_wait_for before starting anyway
 
@@ -89,7 +89,9 @@ class SweepGeneratorNode(Node):
                                           f'invalid: {e}') from e
             self.get_logger().info(f'replay: {report}')
         self.sequence = None
-        self.t_start = 0.0
+        # Sample i of the sequence is at t0_ns + round((t0_index + i) * 1e9 / fs) ns: integer
+        # nanoseconds, since a float of wall-clock seconds (~1.8e9 s) resolves only 0.24 us.
+        self.t0_ns, self.t0_index = 0, 0
         self.stream_index = 0
         self.next_sweep_id = 1
         self.last_sample_time = None
@@ -132,11 +134,16 @@ class SweepGeneratorNode(Node):
         if self.get_clock().ros_time_is_active:
             # Sim time: start on the sample grid, one sample after now, so that the drive
             # maps to the same simulator samples in every run.
-            self.t_start = (math.floor(now * self.fs + 1e-9) + 1) / self.fs
+            self.t0_ns, self.t0_index = 0, math.floor(now * self.fs + 1e-9) + 1
         else:
-            self.t_start = now + p['lead_time']
+            self.t0_ns = self.get_clock().now().nanoseconds + int(round(p['lead_time'] * 1e9))
+            self.t0_index = 0
         return True, (f'started sweep {self.next_sweep_id} (x{repeat}) at t = '
-                      f'{self.t_start:.6f} s')
+                      f'{self._sample_time_ns(0) * 1e-9:.6f} s')
+
+    def _sample_time_ns(self, offset):
+        """Time [ns] of sample ``offset`` of the current sequence."""
+        return self.t0_ns + int(round((self.t0_index + offset) * 1e9 / self.fs))
 
     def start_callback(self, request, response):
         repeat = request.repeat_count or self.params['repeat_count']
@@ -175,11 +182,11 @@ class SweepGeneratorNode(Node):
         now = self._now()
         seq = self.sequence
         while seq is not None and not seq.done:
-            t_block = self.t_start + seq._offset / self.fs
-            if t_block > now + self.params['lookahead']:
+            t_block_ns = self._sample_time_ns(seq._offset)
+            if t_block_ns * 1e-9 > now + self.params['lookahead']:
                 break
             block = seq.next_block()
-            self._publish(block, t_block)
+            self._publish(block, t_block_ns)
             self.next_sweep_id = seq.sweep_id
         if now != self.clock_seen[0]:
             self.clock_seen = (now, time.monotonic())
@@ -192,9 +199,9 @@ class SweepGeneratorNode(Node):
                 self.get_logger().info('sweep sequence done: shutting down (exit_when_done)')
                 self.context.try_shutdown()
 
-    def _publish(self, block, t0):
+    def _publish(self, block, t0_ns):
         msg = DriveBlock()
-        msg.header.stamp = to_time(t0)
+        msg.header.stamp = Time(sec=t0_ns // 1_000_000_000, nanosec=t0_ns % 1_000_000_000)
         msg.header.frame_id = 'baseplate'
         msg.first_sample_time = msg.header.stamp
         msg.sample_rate = self.fs
@@ -206,7 +213,7 @@ class SweepGeneratorNode(Node):
         msg.status = block.status
         self.pub.publish(msg)
         self.stream_index += len(block.force)
-        self.last_sample_time = t0 + (len(block.force) - 1) / self.fs
+        self.last_sample_time = t0_ns * 1e-9 + (len(block.force) - 1) / self.fs
 
 
 def main(args=None):

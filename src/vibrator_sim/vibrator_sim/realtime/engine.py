@@ -173,3 +173,17 @@ class SimulationEngine:
         self._at_end_stop = bool(over[-1])
         events.sort(key=lambda e: e.index)
         return events
+
+
+def engine_from_parameters(p, plant, **overrides):
+    """The engine the simulator node builds from its parameters ``p`` (name -> value)."""
+    kwargs = dict(
+        model=p['model'], rate_hz=p['internal_rate'], substeps=p['substeps'],
+        state_rate=p['state.sample_rate'], stroke=p['limits.stroke'],
+        gap_policy=p['drive.gap_policy'], max_force=p['drive.max_force'],
+        accel={'sample_rate': p['accelerometer.sample_rate'], 'range': p['accelerometer.range'],
+               'noise_density': p['accelerometer.noise_density'],
+               'sensitivity_error': p['accelerometer.sensitivity_error'],
+               'bias': p['accelerometer.bias'], 'seed': p['accelerometer.seed']})
+    kwargs.update(overrides)
+    return SimulationEngine(plant, **kwargs)
