@@ -85,24 +85,33 @@ def log_times(output):
 
 def test_fe_solve_keeps_parameters_responsive_and_a_restart_hits_the_cache(
         node_process, make_node, ros_executor, tmp_path):
-    from rcl_interfaces.srv import GetParameters
-    args = ['--ros-args', '-p', 'method:=fe', '-p', 'numerics.resolution:=20',
-            '-p', f'cache_dir:={tmp_path}/cache']
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    args = ['--ros-args', '-p', 'numerics.resolution:=20', '-p', f'cache_dir:={tmp_path}/cache']
     proc = node_process('vibrator_sim', 'ground_model', args)
-    proc.wait_for_output(r'fe: building', TIMEOUT)
+    proc.wait_for_output('published contact model', TIMEOUT)    # the configured one
     probe = make_node('probe')
+    get = probe.create_client(GetParameters, '/ground_model/get_parameters')
+    put = probe.create_client(SetParameters, '/ground_model/set_parameters')
+    spin_until(ros_executor, lambda: get.service_is_ready() and put.service_is_ready(),
+               TIMEOUT, 'the parameter services')
+    future = put.call_async(SetParameters.Request(parameters=[Parameter(
+        name='method', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                            string_value='fe'))]))
+    spin_until(ros_executor, future.done, TIMEOUT, 'method := fe')
+    proc.wait_for_output(r'fe: building', TIMEOUT)
     started = time.monotonic()
-    reply = call(ros_executor, probe, GetParameters, '/ground_model/get_parameters',
-                 GetParameters.Request(names=['surface.D']))
+    reply = get.call_async(GetParameters.Request(names=['surface.D']))
+    spin_until(ros_executor, reply.done, TIMEOUT, 'the parameter reply')
     answered = time.monotonic() - started
-    assert reply.values[0].double_value == 2.4
-    still_solving = 'published contact model' not in proc.output
-    proc.wait_for_output('published contact model', 300.0)
+    assert reply.result().values[0].double_value == 2.4
+    still_solving = 'published contact model (fe)' not in proc.output
+    proc.wait_for_output(r'published contact model \(fe\)', 300.0)
     assert still_solving, 'the solve finished before the parameter request: make it longer'
-    assert answered < 1.0 + 3.0, answered   # 1 s, plus discovery of the new client (<= 3 s)
+    assert answered < 1.0, answered
     assert proc.stop() == 0
 
-    again = node_process('vibrator_sim', 'ground_model', args)
+    again = node_process('vibrator_sim', 'ground_model', args + ['-p', 'method:=fe'])
     again.wait_for_output('published contact model', TIMEOUT)
     times = log_times(again.output)
     t_start = times[0][0]

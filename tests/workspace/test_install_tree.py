@@ -90,3 +90,13 @@ def test_core_never_imports_rclpy():
                         if re.search(r'^\s*(from|import) rclpy', f.read(), re.M):
                             offenders.append(os.path.relpath(path, ROOT))
     assert not offenders, f'core modules importing rclpy: {offenders}'
+
+
+def test_setup_is_up_to_date_after_make():
+    """`make test` ran the set-up just before pytest: a second run must redo nothing."""
+    import shutil
+    import subprocess
+    if shutil.which('make') is None or not os.path.isdir(os.path.join(ROOT, '.stamps')):
+        pytest.skip('not run through make')
+    result = subprocess.run(['make', '-q', 'setup'], cwd=ROOT, capture_output=True, text=True)
+    assert result.returncode == 0, 'make setup would rebuild or reinstall:\n' + result.stdout
