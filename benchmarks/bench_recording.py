@@ -47,7 +47,7 @@ def main(argv=None):
     def on_diag(m):
         values = {kv.key: kv.value for kv in m.status[0].values}
         diag[m.status[0].name] = values
-        if m.status[0].name.startswith('rerun_bridge') and 'lag_s' in values:
+        if m.status[0].name.startswith('rerun_bridge') and values.get('lag_s'):
             lags.append(float(values['lag_s']))
     node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 50)
     ex = SingleThreadedExecutor(context=ctx)

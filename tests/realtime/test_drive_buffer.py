@@ -91,6 +91,14 @@ def test_gap_policy_fills_and_counts_only_inside_a_stream(policy, expected):
     assert not b.active
 
 
+def test_a_block_sent_ahead_of_time_leaves_no_counted_gap():
+    b = DriveBuffer(RATE)
+    b.insert(0.5, RATE, np.ones(10), ends_stream=True)    # 0.5 s ahead
+    force, _, gaps = b.take(600)
+    assert gaps[:500].all() and not gaps[500:510].any()
+    assert b.counters.gap_samples == 0 and not b.active
+
+
 def test_a_slower_drive_is_interpolated_onto_the_grid_across_blocks():
     """A linear ramp at 1/4 of the rate is reproduced exactly, including between blocks."""
     b = DriveBuffer(RATE)

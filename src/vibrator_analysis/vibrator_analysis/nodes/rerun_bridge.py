@@ -12,7 +12,7 @@
   viewer on ``web_port``, gRPC on a free port), logs the URL to open, and stops the server
   when the bridge stops (or dies).
 - Publishes its own health on ``/diagnostics``: messages logged, rejected messages, samples
-  sent, and its lag behind the graph (node clock minus the newest sample time sent).
+  sent, and its lag behind the simulator (node clock minus the newest state sample sent).
 """
 import ctypes
 import functools
@@ -110,6 +110,7 @@ class RerunBridgeNode(Node):
         self.subscribed = {}
         self.rejected = 0
         self.lag_ns = None
+        self.latest_state_ns = None
         self._open_sink(p)
         try:
             self.pub_diag = self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS, 10)
@@ -181,6 +182,12 @@ class RerunBridgeNode(Node):
             self.get_logger().info(f'showing {topic} ({type_name})')
 
     def message_callback(self, topic, type_name, msg):
+        if type_name == 'vibrator_msgs/msg/VibratorState' and len(msg.z1):
+            # the lag is measured against the simulator's newest state sample; drive blocks
+            # are stamped ahead of time and would make it look negative
+            stamp = msg.header.stamp
+            self.latest_state_ns = (stamp.sec * 1_000_000_000 + stamp.nanosec
+                                    + int(round((len(msg.z1) - 1) / msg.sample_rate * 1e9)))
         try:
             self.layout.log(topic, type_name, msg)
         except (ValueError, TypeError, AttributeError) as exc:
@@ -189,7 +196,7 @@ class RerunBridgeNode(Node):
                                       throttle_duration_sec=1.0)
 
     def flush_callback(self):
-        latest = self.layout.latest_ns
+        latest = self.latest_state_ns
         self.layout.flush()
         if latest is not None:
             self.lag_ns = self.get_clock().now().nanoseconds - latest

@@ -86,7 +86,9 @@ class SimulatorNode(Node):
         else:
             # Internal index 0 is now, and the timer ticks at now + k * block_period, so each
             # block is due exactly at a tick and the jitter is the timer's lateness alone.
-            self.origin = self._now()
+            # On the internal sample grid of the clock, so that sources that time their
+            # samples on the same grid (the sweep generator does) map to whole indices.
+            self.origin = math.floor(self._now() * self.engine.rate) / self.engine.rate
             self.create_timer(p['state.block_period'], self.real_time_callback)
         self.create_timer(DIAGNOSTICS_PERIOD, self.diagnostics_callback, clock=STEADY)
         self.get_logger().info(
@@ -171,9 +173,10 @@ class SimulatorNode(Node):
                 f'({lag_blocks * self.block_n / self.engine.rate * 1e3:.1f} ms): catching up',
                 throttle_duration_sec=1.0)
         while self.engine.index + self.block_n <= due:
+            # jitter: how late the block's step starts after the block became due
+            due_time = self.origin + (self.engine.index + self.block_n) / self.engine.rate
+            self.jitter.add(self._now() - due_time)
             self._step_and_publish()
-            ideal = self.origin + self.engine.index / self.engine.rate
-            self.jitter.add(self._now() - ideal)
             if self.engine.index + self.block_n <= due:
                 self.overruns += 1
 

@@ -18,8 +18,9 @@ Policies, all counted so that the simulator can report them:
   the buffer's capacity ahead, or more than the capacity behind) is rejected whole;
 * **gap**: an internal sample with no drive sample at the time it is simulated is filled by the
   gap policy, ``'zero'`` (force 0) or ``'hold'`` (the last applied force). Gap samples are only
-  counted while a drive stream is active (between its first sample and the end of a block
-  with status END or IDLE), so that an idle simulator does not report gaps.
+  counted while a drive stream is active (from its first sample applied to the end of a block
+  with status END or IDLE), so that an idle simulator, or a block sent ahead of time, does not
+  report gaps.
 
 When the drive rate differs from the internal rate, the block is linearly interpolated onto
 the internal grid, joining it to the previous block's last sample when the two are
@@ -179,8 +180,6 @@ class DriveBuffer:
             c.late_blocks += 1
         c.duplicate_samples += int(dup.sum())
         c.out_of_order_blocks += int(out_of_order)
-        if new.any():
-            self._active = True
         return InsertResult(True, '', n_late, int(dup.sum()), out_of_order)
 
     def available(self, n):
@@ -189,44 +188,41 @@ class DriveBuffer:
         return bool(self._filled[slots].all())
 
     def take(self, n, out=None, sweep_out=None):
-        """Consume the next ``n`` samples: (force [N], sweep id, gap mask), gaps filled by policy."""
+        """Consume the next ``n`` samples: (force [N], sweep id, gap mask), gaps filled by policy.
+
+        A stream becomes active at its first sample applied (not when it is received: a block
+        sent ahead of time leaves no gap before its first sample) and ends after a sample
+        marked ``ends_stream``; only gaps in between are counted.
+        """
         force = np.empty(n) if out is None else out
         sweep = np.empty(n, dtype=np.int64) if sweep_out is None else sweep_out
-        gaps = np.zeros(n, dtype=bool)
         slots = (self.next_index + np.arange(n)) % self.capacity
         filled = self._filled[slots]
-        # A short Python loop only over runs is not needed: gaps are rare and "hold" needs
-        # the previous value, so process in order with numpy where possible.
+        ends = self._ends_stream[slots] & filled
+        gaps = ~filled
         if filled.all():
             force[:] = self._force[slots]
             sweep[:] = self._sweep[slots]
-            ends = self._ends_stream[slots]
+            self._held, self._held_sweep = float(force[-1]), int(sweep[-1])
+            self._active = not ends[-1]
         else:
-            ends = self._ends_stream[slots] & filled
+            # rare path (gaps): in order, because "hold" needs the previous value
+            counted = 0
             for j in range(n):
-                s = slots[j]
                 if filled[j]:
-                    self._held = self._force[s]
-                    self._held_sweep = self._sweep[s]
-                    force[j] = self._held
-                    sweep[j] = self._held_sweep
+                    self._held = float(self._force[slots[j]])
+                    self._held_sweep = int(self._sweep[slots[j]])
+                    self._active = True
+                    force[j], sweep[j] = self._held, self._held_sweep
+                    if ends[j]:
+                        self._active = False
                 else:
-                    gaps[j] = True
+                    counted += self._active
                     force[j] = self._held if self.gap_policy == 'hold' else 0.0
                     sweep[j] = self._held_sweep if self._active else 0
-            if self._active:
-                # count gaps only while the stream is active: up to the first end marker
-                end_at = np.flatnonzero(ends)
-                stop = end_at[0] if end_at.size else n
-                self.counters.gap_samples += int(gaps[:stop].sum())
-        if filled.any():
-            last = np.flatnonzero(filled)[-1]
-            self._held = force[last] if not gaps[last] else self._held
-            self._held_sweep = int(sweep[last])
-        if ends.any():
-            self._active = False
-            if self.gap_policy == 'zero':
-                self._held = 0.0
+            self.counters.gap_samples += counted
+        if not self._active and self.gap_policy == 'zero':
+            self._held = 0.0
         self._filled[slots] = False
         self._ends_stream[slots] = False
         self.next_index += n
