@@ -67,6 +67,7 @@ class SimulatorNode(Node):
         self.overruns = 0
         self.clipped = {'reaction_mass': 0, 'baseplate': 0}
         self.origin = None  # ROS time [s] of internal index 0 (real_time mode)
+        self._imu = {}
 
         self.pub_state = self.create_publisher(VibratorState, TOPIC_STATE, QOS_DATA)
         self.pub_accel = {k: self.create_publisher(AccelerometerBlock, t, QOS_DATA)
@@ -249,17 +250,25 @@ class SimulatorNode(Node):
             msg.range = sensor.spec.range
             self.clipped[frame] += int(samples.clipped.sum())
             self.pub_accel[frame].publish(msg)
-            variance = sensor.spec.noise_std ** 2
+            imu = self._imu_template(frame, sensor.spec.noise_std ** 2)
             sensor_index = samples.index // self.engine.accel_decimation
             for j in np.flatnonzero(sensor_index % decim == 0):
-                imu = Imu()
-                imu.header.stamp = self._stamp(base, int(samples.index[j]))
-                imu.header.frame_id = frame
-                imu.orientation_covariance[0] = -1.0      # orientation not reported
-                imu.angular_velocity_covariance[0] = -1.0  # angular velocity not reported
+                # one reused message per sensor: publish() serialises it, so changing the
+                # stamp and value in place is safe and saves most of the cost per sample
+                ns = int(round((base + int(samples.index[j]) / self.engine.rate) * 1e9))
+                imu.header.stamp.sec, imu.header.stamp.nanosec = divmod(ns, 1_000_000_000)
                 imu.linear_acceleration.z = float(samples.measured[j])
-                imu.linear_acceleration_covariance[8] = variance
                 self.pub_imu[frame].publish(imu)
+
+    def _imu_template(self, frame, variance):
+        imu = self._imu.get(frame)
+        if imu is None:
+            imu = self._imu[frame] = Imu()
+            imu.header.frame_id = frame
+            imu.orientation_covariance[0] = -1.0      # orientation not reported
+            imu.angular_velocity_covariance[0] = -1.0  # angular velocity not reported
+            imu.linear_acceleration_covariance[8] = variance
+        return imu
 
     def _publish_event(self, kind, index, stroke, force, detail):
         msg = VibratorEvent(type=kind, sample_index=int(index), relative_stroke=float(stroke),
