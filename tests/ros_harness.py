@@ -59,9 +59,10 @@ class NodeProcess:
         self.cmd = [executable(pkg, exe), *args]
         self._lines = []
         self._lock = threading.Lock()
+        from vibrator_sim.launcher import die_with_parent
         self.proc = subprocess.Popen(
             self.cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-            env=env, cwd=cwd, start_new_session=True)
+            env=env, cwd=cwd, start_new_session=True, preexec_fn=die_with_parent)
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 

@@ -136,6 +136,15 @@ def _inline_params_file(node_name, params):
     return path
 
 
+def die_with_parent():
+    """In the child, before exec: get SIGTERM if the launcher dies, even by SIGKILL (Linux)."""
+    try:
+        import ctypes
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _stop(procs):
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         alive = [p for p in procs.values() if p.poll() is None]
@@ -166,7 +175,8 @@ def launch(path, overrides=None, log=print):
             log(f'[launch] starting {node["name"]}: {shlex.join(node["cmd"])}')
             # Own process group: a terminal's Ctrl-C reaches the launcher only, which then
             # stops the nodes in order instead of all of them racing.
-            procs[node['name']] = subprocess.Popen(node['cmd'], start_new_session=True)
+            procs[node['name']] = subprocess.Popen(node['cmd'], start_new_session=True,
+                                                   preexec_fn=die_with_parent)
         shutdown_names = {n['name'] for n in nodes if n['shutdown_on_exit']}
         while not stop_requested:
             ended = {name for name, p in procs.items() if p.poll() is not None}

@@ -31,6 +31,13 @@ def _mcap_file(path):
 
 def read_drive_blocks(path, topic='/drive'):
     """Return the decoded DriveBlocks of ``topic`` as ``(t0, fs, force, frequency, phase)``."""
+    return [(t0_ns * 1e-9, *rest) for t0_ns, *rest in _read_blocks_ns(path, topic)]
+
+
+def _read_blocks_ns(path, topic):
+    """As :func:`read_drive_blocks`, with ``t0`` as integer nanoseconds: a float of wall-clock
+    seconds (~1.8e9 s) resolves only 0.24 us, which would put blocks off their sample grid
+    and make a uniform recording look jittered to the resampler."""
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
     blocks = []
@@ -38,7 +45,7 @@ def read_drive_blocks(path, topic='/drive'):
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         for _, channel, _, msg in reader.iter_decoded_messages(topics=[topic]):
             t = msg.first_sample_time
-            blocks.append((t.sec + t.nanosec * 1e-9, float(msg.sample_rate),
+            blocks.append((t.sec * 1_000_000_000 + t.nanosec, float(msg.sample_rate),
                            np.asarray(msg.force, float), np.asarray(msg.frequency, float),
                            np.asarray(msg.phase, float)))
     if not blocks:
@@ -56,7 +63,11 @@ def load_signal(path, fs, topic='/drive'):
         n = len(r.force)
         return (Signal(r.force, np.zeros(n), np.zeros(n), fs),
                 f'{path}: {len(t)} CSV samples -> {n} samples at {fs:g} Hz ({r.method})')
-    blocks = read_drive_blocks(path, topic)
+    # Times relative to the first block (exact in integer ns), so that they keep full
+    # precision as floats; the replayed Signal starts at its first sample anyway.
+    blocks = _read_blocks_ns(path, topic)
+    ns0 = blocks[0][0]
+    blocks = [((t0_ns - ns0) * 1e-9, *rest) for t0_ns, *rest in blocks]
     parts = {}
     for k, name in ((2, 'force'), (3, 'frequency'), (4, 'phase')):
         parts[name] = replay.stitch_blocks(

@@ -89,6 +89,7 @@ class SweepSequence:
         self._pos = 0                 # sample within the current sweep (+ listen)
         self._offset = 0              # samples since the sequence started
         self._stop_at = None          # sweep sample at which a stop request ends the sweep
+        self._ramp_start = None       # sweep sample at which the stop ramp begins
         self.done = False
 
     @property
@@ -101,6 +102,9 @@ class SweepSequence:
             return
         self.repeat = self._sweep_no + 1
         if self._pos < self.sweep_samples:
+            # The ramp starts at the first sample not yet handed out, so the force stays
+            # continuous; near the sweep's end it is cut off by the sweep's own end.
+            self._ramp_start = self._pos
             self._stop_at = min(self.sweep_samples, self._pos + self.taper_samples)
 
     def _sweep_part(self, start, n):
@@ -121,8 +125,7 @@ class SweepSequence:
             n = min(self.block_size, end_of_sweep - start)
             force, freq, phase = self._sweep_part(start, n)
             if self._stop_at is not None:
-                ramp_start = self._stop_at - self.taper_samples
-                k = np.arange(start, start + n) - ramp_start
+                k = np.arange(start, start + n) - self._ramp_start
                 w = np.where(k < 0, 1.0, 0.5 * (1 + np.cos(np.pi * np.clip(k, 0, None)
                                                            / self.taper_samples)))
                 force = force * w
@@ -147,7 +150,7 @@ class SweepSequence:
         if self._pos >= self.samples_per_sweep:
             self._sweep_no += 1
             self._pos = 0
-            self._stop_at = None
+            self._stop_at = self._ramp_start = None
             self.sweep_id += 1
             if self._sweep_no >= self.repeat:
                 self.done = True

@@ -63,12 +63,24 @@ def _check(values):
     if values['sweep.f_low'] >= values['sweep.f_high']:
         raise ValueError(f"parameter 'sweep.f_low' = {values['sweep.f_low']!r} is invalid: it must "
                          f"be below sweep.f_high = {values['sweep.f_high']!r} Hz")
-    if 2 * values['sweep.taper'] > values['sweep.length']:
-        raise ValueError(f"parameter 'sweep.taper' = {values['sweep.taper']!r} is invalid: two "
-                         f"tapers must fit in sweep.length = {values['sweep.length']!r} s")
     if values['sweep.f_high'] >= values['sample_rate'] / 2:
         raise ValueError(f"parameter 'sweep.f_high' = {values['sweep.f_high']!r} is invalid: it "
                          f"must be below the Nyquist frequency {values['sample_rate'] / 2!r} Hz")
+    if values['replay.file']:
+        return   # the recording sets the length, not the sweep parameters
+    # The sweep's real duration: sweep.length, or for a stepped sine the steps and dwells.
+    # Checked here so that a sweep that cannot be generated is refused when it is set, not
+    # found out only when it is started (by autostart, with nobody to tell).
+    spec = sweep_spec(dict(values, **{'sweep.taper': 0.0}), hold_down=1.0)
+    name = 'sweep.stepped_dwell' if values['sweep.type'] == 'stepped' else 'sweep.length'
+    if 2 * values['sweep.taper'] > spec.duration:
+        raise ValueError(f"parameter 'sweep.taper' = {values['sweep.taper']!r} is invalid: two "
+                         f"tapers must fit in the sweep's {spec.duration!r} s")
+    try:
+        sw.n_samples(spec, values['sample_rate'])
+    except ValueError as e:
+        raise ValueError(f"parameter '{name}' = {values[name]!r} s is invalid: the sweep must "
+                         f"last a whole number of samples ({e})") from e
 
 
 class SweepGeneratorNode(Node):
