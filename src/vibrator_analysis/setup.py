@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'analysis = vibrator_analysis.nodes.analysis:main',
             'rerun_bridge = vibrator_analysis.nodes.rerun_bridge:main',
+            'controller_example = vibrator_analysis.nodes.controller_example:main',
             'vibrator-analysis = vibrator_analysis.cli:main',
         ],
     },

@@ -36,7 +36,8 @@ def test_readme_executables_are_installed(pkg, exe):
 
 def test_every_node_has_an_executable():
     from vibrator_sim.params.schemas import NODES
-    owners = {'analysis': 'vibrator_analysis', 'rerun_bridge': 'vibrator_analysis'}
+    owners = {'analysis': 'vibrator_analysis', 'rerun_bridge': 'vibrator_analysis',
+              'controller_example': 'vibrator_analysis'}
     for node in NODES:
         assert os.access(executable(owners.get(node, 'vibrator_sim'), node), os.X_OK), node
 

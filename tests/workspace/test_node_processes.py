@@ -10,7 +10,8 @@ pytestmark = pytest.mark.ros
 
 EXECUTABLES = [('vibrator_sim', 'ground_model'), ('vibrator_sim', 'simulator'),
                ('vibrator_sim', 'sweep_generator'), ('vibrator_sim', 'recorder'),
-               ('vibrator_analysis', 'analysis'), ('vibrator_analysis', 'rerun_bridge')]
+               ('vibrator_analysis', 'analysis'), ('vibrator_analysis', 'rerun_bridge'),
+               ('vibrator_analysis', 'controller_example')]
 STARTUP_TIMEOUT = 20.0  # s: discovery of a late joiner alone can take 2.7 s here
 STOP_TIMEOUT = 5.0  # s, the bound
 

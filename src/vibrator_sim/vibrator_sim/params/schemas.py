@@ -178,6 +178,27 @@ RERUN_BRIDGE = PLANT + (
     P('flush_period', float, 'period of batched send_columns calls', 's', low=0.01, high=10),
 )
 
+CONTROLLER_EXAMPLE = PLANT + (
+    P('pilot.f_low', float, 'pilot sweep start frequency', 'Hz', low=0, low_open=True,
+      high=1000),
+    P('pilot.f_high', float, 'pilot sweep end frequency', 'Hz', low=0, low_open=True,
+      high=1000),
+    P('pilot.length', float, 'pilot sweep length', 's', low=0.1, high=600),
+    P('pilot.taper', float, 'cosine taper at each end of the pilot', 's', low=0, high=60),
+    P('pilot.amplitude', float, 'pilot force amplitude; 0 takes plant.F', 'N', low=0),
+    P('sample_rate', float, 'controller rate: must equal the accelerometer rate', 'Hz', low=100,
+      high=50000),
+    P('block_samples', int, 'samples per control block (the simulator block at this rate)',
+      '1', low=1, high=100000),
+    P('window', float, 'least-squares window of the phase estimate', 's', low=0.001, high=10),
+    P('k_phase', float, 'phase-correction gain per block', '1', low=0, low_open=True, high=1),
+    P('compensate_sensor_lag', bool, "lock the true force: add the accelerometers' anti-alias "
+      'lag to the measured phase'),
+    P('exit_when_done', bool, 'shut the node down after the pilot sweep'),
+    P('wait_for', str, 'start once the nodes of these comma-separated names subscribe to the '
+      'drive'),
+)
+
 # node name -> (specs, params files in the order they are applied)
 NODES = {
     'ground_model': (GROUND_MODEL, ('field_test.yaml', 'ground_model.yaml')),
@@ -186,4 +207,5 @@ NODES = {
     'analysis': (ANALYSIS, ('field_test.yaml', 'analysis.yaml')),
     'recorder': (RECORDER, ('recorder.yaml',)),
     'rerun_bridge': (RERUN_BRIDGE, ('field_test.yaml', 'rerun_bridge.yaml')),
+    'controller_example': (CONTROLLER_EXAMPLE, ('field_test.yaml', 'controller_example.yaml')),
 }
