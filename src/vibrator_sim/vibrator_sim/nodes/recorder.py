@@ -184,6 +184,7 @@ class RecorderNode(Node):
         self.tracker = SequenceTracker()
         self.block_length = {}      # topic -> samples per block (from its first block)
         self.irregular_blocks = {}  # topic -> blocks not aligned to that length
+        self.block_offset = {}      # topic -> first sample index modulo the block length
         self.recorded = {}          # topic -> type name
         self.unsupported = set()
         self.write_errors = 0
@@ -247,12 +248,14 @@ class RecorderNode(Node):
             self.get_logger().error(f'{topic}: {exc}', throttle_duration_sec=1.0)
             return
         length = self.block_length.setdefault(topic, count)
-        if length == 0 or first % length or count != length:
+        # streams need not start at index 0 (the simulator's first state sample is index 1)
+        offset = self.block_offset.setdefault(topic, first % length if length else 0)
+        if length == 0 or (first - offset) % length or count != length:
             # Loss is counted in blocks of the first block's length; say when that fails.
             self.irregular_blocks[topic] = self.irregular_blocks.get(topic, 0) + 1
             if length == 0:
                 return
-        gap = self.tracker.observe(topic, first // length)
+        gap = self.tracker.observe(topic, (first - offset) // length)
         if gap:
             # Throttled: a systematic gap would flood the log; /diagnostics has the totals.
             missing = self.tracker.counts(topic).missing

@@ -36,6 +36,7 @@ SERVICE_STOP = 'stop_sweep'
 # Reliable and volatile, the contract for any drive source (README, "Drive topic contract").
 QOS_DRIVE = QOS_DATA
 EXIT_MARGIN = 0.5  # s after the last sample before exit_when_done shuts the node down
+SIM_BLOCK_SLACK = 0.2  # s, more than a simulator block (state.block_period)
 AUTOSTART_TIMEOUT = 60.0  # s of waiting for autostart_wait_for before starting anyway
 
 
@@ -205,9 +206,13 @@ class SweepGeneratorNode(Node):
         if self.params['exit_when_done'] and seq is not None and seq.done:
             # Done once the clock has passed the last sample, or, on sim time, once the clock
             # stands still: the simulator advances only while there is drive to apply.
-            passed = now > (self.last_sample_time or 0.0) + EXIT_MARGIN
+            last = self.last_sample_time or 0.0
+            passed = now > last + EXIT_MARGIN
+            # sim time: the simulator steps whole blocks, so it may stop short of the last
+            # sample by less than one of its blocks; a stall before that is a busy machine
+            reached = now >= last - SIM_BLOCK_SLACK
             stalled = time.monotonic() - self.clock_seen[1] > EXIT_MARGIN
-            if passed or (stalled and self.get_clock().ros_time_is_active):
+            if passed or (reached and stalled and self.get_clock().ros_time_is_active):
                 self.get_logger().info('sweep sequence done: shutting down (exit_when_done)')
                 self.context.try_shutdown()
 
