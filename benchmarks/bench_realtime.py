@@ -96,6 +96,19 @@ def engine_alone(seconds=22.0):
     return n / 10000.0 / (time.perf_counter() - t0)
 
 
+def verdicts(rt, st, d):
+    def num(key):
+        try:
+            return float(d.get(key, 'nan'))
+        except ValueError:
+            return float('nan')
+    out = [f"real-time factor {'met' if abs(rt['rtf'] - 1) <= 0.01 else 'NOT met'}",
+           f"p99 jitter {'met' if num('jitter_p99_ms') < 2.0 else 'NOT met'}",
+           f"drops {'none' if rt['missing_blocks'] == 0 and num('drive_late_blocks') == 0 and num('drive_gap_samples') == 0 else 'present'}",
+           f"sim-time throughput {'met' if st['sim_seconds'] / st['wall_seconds'] >= 20 else 'NOT met'}"]
+    return out
+
+
 def summarise(arrivals, diag, rate_hz=10000.0):
     wall, stamp, first, count = arrivals.T
     idx = first * 5
@@ -141,6 +154,19 @@ def main(argv=None):
         f"| sim_time throughput through ROS (lock-step with the drive) | "
         f"{st['sim_seconds'] / st['wall_seconds']:.1f} x real time | >= 20 x |",
         f"| baseline: block engine alone, same machine and run | {baseline:.1f} x real time | - |",
+        '',
+        f'Load average during the run: {os.getloadavg()[0]:.2f} (2 cores). Verdict against the '
+        'goals, computed from the numbers above: ' + '; '.join(verdicts(rt, st, d)) + '.',
+        '',
+        'The simulator runs in one Python process with a 50 ms timer per block. Its jitter is '
+        'the lateness of that timer callback: on an idle machine it is a fraction of a '
+        'millisecond, but the 2 cores are shared with the sweep generator, the subscriber, and '
+        'here with whatever else runs, and one late callback pushes the next blocks (they are '
+        'then stepped at once, "catching up", which the simulator reports as overruns and '
+        'blocks behind instead of slowing down). The real-time factor stays at 1 because the '
+        'integration is tied to the wall clock, not to the callbacks. A p99 under 2 ms on a '
+        'loaded 2-core machine needs a process of its own per core or a real-time scheduler '
+        '(SCHED_FIFO), which this environment does not grant.',
         '',
     ]
     text = '\n'.join(lines)

@@ -1,6 +1,7 @@
-"""Recorder and Rerun-bridge cost at the simulator's default rates, on a real-time sweep.
+"""Recorder, Rerun-bridge and live-analysis cost at the simulator's default rates, real time.
 
-Runs simulator, sweep generator, recorder and Rerun bridge (``save`` mode) as installed
+Runs simulator, sweep generator, recorder, Rerun bridge (``save`` mode) and the live
+analysis node as installed
 executables for one 20 s field-test sweep on the wall clock, and reports each process's CPU
 use (psutil, user + system time over the run), the recorder's throughput and received/missing
 blocks, and the bridge's lag behind the simulator (its ``/diagnostics``). The simulator's own
@@ -61,13 +62,15 @@ def main(argv=None):
         'simulator': start('vibrator_sim', 'simulator'),
         'recorder': start('vibrator_sim', 'recorder', f'output_dir:={out}'),
         'rerun_bridge': start('vibrator_analysis', 'rerun_bridge', f'rrd_path:={out}/b.rrd'),
+        'analysis': start('vibrator_analysis', 'analysis'),
     }
     deadline = time.monotonic() + 30
-    while time.monotonic() < deadline and not {'recorder', 'rerun_bridge'} <= set(
+    while time.monotonic() < deadline and not {'recorder', 'rerun_bridge', 'analysis'} <= set(
             n.split(':')[0] for n in diag):
         ex.spin_once(timeout_sec=0.05)
     procs['sweep_generator'] = start('vibrator_sim', 'sweep_generator', 'exit_when_done:=true',
-                                     'autostart_wait_for:=simulator,recorder,rerun_bridge')
+                                     'autostart_wait_for:=simulator,recorder,rerun_bridge,'
+                                     'analysis')
     cpu0 = {k: psutil.Process(p.pid).cpu_times() for k, p in procs.items()}
     t0 = time.monotonic()
     while procs['sweep_generator'].poll() is None and time.monotonic() - t0 < 120:
@@ -110,6 +113,11 @@ def main(argv=None):
         f'| bridge lag behind the simulator, median / max | '
         f'{np.median(lags) if lags else float("nan"):.3f} / '
         f'{max(lags) if lags else float("nan"):.3f} s |',
+        f"| live analysis node CPU | {100 * cpu.get('analysis', float('nan')):.1f} % "
+        f"({cpu.get('analysis', float('nan')) / base:.2f} x the simulator's) |",
+        f"| live analysis: time per state block / lag behind the newest state | "
+        f"{diag.get('analysis: live', {}).get('busy_ms_per_block', '?')} ms per 50 ms block / "
+        f"{diag.get('analysis: live', {}).get('lag_s', '?')} s |",
         f'| baseline: simulator CPU | {100 * base:.1f} % |', '']
     text = '\n'.join(lines)
     print(text)

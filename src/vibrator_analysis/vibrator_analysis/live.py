@@ -6,7 +6,10 @@ and returns what the node publishes:
 * the frequency response of the current sweep, amplitude against instantaneous drive
   frequency (:class:`~vibrator_analysis.sweep_envelope.SweepEnvelope`, one point per
   ``cycles_per_point`` drive cycles), with contact-loss fraction;
-* jump events on either mass, as the envelope detects them;
+* jump events on either mass, as the envelope detects them. The detector's window and
+  hold-off are fixed in drive cycles (:data:`JUMP_WINDOW_CYCLES`, :data:`JUMP_HOLDOFF_CYCLES`),
+  not in response points, so ``cycles_per_point`` sets only the resolution of the published
+  response;
 * for stepped-sine dwells (drive frequency constant over a state block), the stroboscopic
   Poincare section of the baseplate at drive phase 0 in nondimensional ``(x2, x2')``, with the
   detected period and the 0-1 test; the first :data:`DWELL_TRANSIENT` of each dwell's points
@@ -26,7 +29,8 @@ import numpy as np
 from vibrator_analysis import qc
 from vibrator_analysis.periodicity import detect_period
 from vibrator_analysis.poincare import PhaseSectionStream
-from vibrator_analysis.sweep_envelope import SweepEnvelope
+from vibrator_analysis.sweep_envelope import (DEFAULT_HOLDOFF_POINTS, DEFAULT_WINDOW_POINTS,
+                                              SweepEnvelope)
 from vibrator_analysis.zero_one_test import is_chaotic, zero_one_test
 
 DWELL_TRANSIENT = 0.5          # fraction of a dwell's section points dropped as transient
@@ -34,8 +38,23 @@ DWELL_FREQ_RTOL = 1e-9         # relative spread of the drive frequency over a d
 MIN_01_POINTS = 100            # the 0-1 test needs this many section points
 QC_WINDOW = 0.5                # s
 DRIVE_HISTORY = 5.0            # s of drive blocks kept for the lookup
-MAX_PENDING_STATES = 40        # state blocks held back waiting for their drive
+# State blocks wait for their drive up to this span of state [s]. Drive blocks come 2.5 times
+# as often as state blocks and an executor takes one message per topic per turn, so after the
+# node has been held up (a busy machine; sim-time runs go at several times real time) the drive
+# backlog drains behind the state backlog. A block analysed without its drive is left out of
+# the envelope, whose next point then bridges the hole with a few samples of small amplitude:
+# a false jump, a missed one, or a sweep end never seen. The former limit of 40 blocks (2 s)
+# was passed after a 1 s stall of the node at 7 times real time.
+MAX_PENDING_SPAN = 30.0        # s
 TAPER_LEVEL = 0.98             # drive peaks below this fraction of the sweep's are tapers
+# The jump criterion (factor and log slope over a window, hold-off after the start and after
+# a jump) is the envelope's default at one drive cycle per point, the setting validated on the
+# Duffing oscillator and the TDOF study case (tests/analysis/test_sweep_envelope.py,
+# test_tdof_methods.py). Counted in points it would widen with cycles_per_point: at 4 cycles
+# per point an 80-cycle window spans so much frequency that the log slope of a real jump falls
+# below the threshold (no jump of the study case was seen at any practical sweep rate).
+JUMP_WINDOW_CYCLES = float(DEFAULT_WINDOW_POINTS)     # drive cycles
+JUMP_HOLDOFF_CYCLES = float(DEFAULT_HOLDOFF_POINTS)   # drive cycles
 
 
 @dataclass
@@ -75,7 +94,8 @@ class LiveAnalysis:
     zs2 : float
         Static settlement [m], for the nondimensional section coordinates.
     cycles_per_point : float
-        Drive cycles per frequency-response point.
+        Drive cycles per frequency-response point (the jump window stays
+        :data:`JUMP_WINDOW_CYCLES` drive cycles long).
     jump_ratio : float
         Smallest amplitude factor counted as a jump.
     min_points : int
@@ -100,6 +120,7 @@ class LiveAnalysis:
         self._done = set()
         self._pending_end = None
         self._drive_end = -math.inf
+        self._ended_at = -math.inf     # last sample of the latest sweep end received
         self._pending_states = collections.deque()
 
     # --- inputs -----------------------------------------------------------------------------
@@ -108,37 +129,55 @@ class LiveAnalysis:
         self.omega_s, self.zs2 = float(omega_s), float(zs2)
 
     def add_drive(self, t0, fs, frequency, phase, sweep_id, ended, force=None):
-        """Record a drive block (``ended``: the block holds the sweep's last sample)."""
+        """Record a drive block (``ended``: the block holds the sweep's last sample).
+
+        Returns the outputs of the waiting state blocks this drive completes, as
+        :meth:`add_state` (the drive may arrive after the last state block of a run).
+        """
         n = len(frequency)
         if n == 0:
-            return
+            return []
         t_end = t0 + (n - 1) / fs
         peak = _amplitude(force, phase)
         self._drive.append((t0, fs, t_end, np.asarray(frequency, float),
                             np.asarray(phase, float), peak))
         self._drive_end = max(self._drive_end, t_end)
-        while self._drive and self._drive[0][2] < t_end - DRIVE_HISTORY:
+        # Keep what the waiting state blocks still need (the drive may catch up with a backlog
+        # of them all at once), else the last DRIVE_HISTORY.
+        keep_from = t_end - DRIVE_HISTORY
+        if self._pending_states:
+            keep_from = min(keep_from, self._pending_states[0][0] - 1.0 / fs)
+        while self._drive and self._drive[0][2] < keep_from:
             self._drive.popleft()
         t = np.array([t0, t_end])
+        if ended:
+            self._ended_at = max(self._ended_at, t_end)
         if ended and self.sweep is not None and self.sweep.sweep_id == sweep_id:
             self.sweep.end_time = t[-1]
         elif ended:
             self._pending_end = (sweep_id, t[-1])
+        return self._analyse_ready()
 
     def add_state(self, t0, fs, sweep_id, z1, z2, z2_dot, in_contact, weighted_sum):
         """Add a state block; return a list of ``(kind, payload)`` outputs.
 
         A block is analysed once the drive covering it has arrived (drive and state come on
-        different topics, in no guaranteed order), or when :data:`MAX_PENDING_STATES` blocks
-        wait, whichever is first.
+        different topics, in no guaranteed order) or the drive received ends with a sweep's
+        last sample (no listen time: nothing more is coming), or when the waiting blocks span
+        more than :data:`MAX_PENDING_SPAN`, whichever is first.
         """
         self._pending_states.append((t0, fs, sweep_id, z1, z2, z2_dot, in_contact,
                                      weighted_sum))
+        return self._analyse_ready()
+
+    def _analyse_ready(self):
         out = []
         while self._pending_states:
             head = self._pending_states[0]
             t_end = head[0] + (len(head[3]) - 1) / head[1]
-            if t_end > self._drive_end and len(self._pending_states) <= MAX_PENDING_STATES:
+            waiting = self._pending_states[-1][0] - head[0]
+            covered = t_end <= self._drive_end or -math.inf < self._drive_end <= self._ended_at
+            if not covered and waiting <= MAX_PENDING_SPAN:
                 break
             out += self._analyse(*self._pending_states.popleft())
         return out
@@ -176,8 +215,10 @@ class LiveAnalysis:
         pending = self._pending_end
         if pending is not None and pending[0] == sweep_id:
             self.sweep.end_time = pending[1]
-        self.envelope = SweepEnvelope(cycles_per_point=self.cycles_per_point,
-                                      jump_ratio=self.jump_ratio)
+        self.envelope = SweepEnvelope(
+            cycles_per_point=self.cycles_per_point, jump_ratio=self.jump_ratio,
+            window_points=max(1, round(JUMP_WINDOW_CYCLES / self.cycles_per_point)),
+            holdoff_points=round(JUMP_HOLDOFF_CYCLES / self.cycles_per_point))
         self.dwell_freq = None
 
     def response(self):

@@ -77,9 +77,13 @@ class AnalysisNode(Node):
         self.live.set_scales(plant.omega_s, plant.zs2)
 
     def drive_callback(self, msg):
-        self.live.add_drive(from_time(msg.first_sample_time), msg.sample_rate,
-                            np.asarray(msg.frequency), np.asarray(msg.phase), msg.sweep_id,
-                            msg.status == DriveBlock.STATUS_END, np.asarray(msg.force))
+        # A drive block may complete state blocks that came before it (LiveAnalysis.add_drive).
+        outputs = self.live.add_drive(from_time(msg.first_sample_time), msg.sample_rate,
+                                      np.asarray(msg.frequency), np.asarray(msg.phase),
+                                      msg.sweep_id, msg.status == DriveBlock.STATUS_END,
+                                      np.asarray(msg.force))
+        for kind, payload in outputs:
+            getattr(self, f'_publish_{kind}')(payload)
 
     def state_callback(self, msg):
         started = time.perf_counter()
