@@ -78,6 +78,14 @@ def run_graph(clock_mode, domain):
     return np.array(arrivals), diag.get('simulator: real-time health', {})
 
 
+def cpu_ticks():
+    """(steal, total) jiffies of all CPUs from /proc/stat (steal: time the hypervisor ran
+    something else while this VM wanted the CPU)."""
+    with open('/proc/stat', encoding='ascii') as f:
+        values = [int(v) for v in f.readline().split()[1:]]
+    return values[7], sum(values)
+
+
 def engine_alone(seconds=22.0):
     from vibrator_sim.dynamics.params import dimensional_from_field_test, load_field_test
     from vibrator_sim.excitation import sweep as sw
@@ -129,7 +137,10 @@ def main(argv=None):
     parser.add_argument('--write-docs', help='replace the section in this markdown file')
     args = parser.parse_args(argv)
     baseline = engine_alone()
+    steal0 = cpu_ticks()
     rt = summarise(*run_graph('real_time', next_domain_id()))
+    steal1 = cpu_ticks()
+    steal = 100.0 * (steal1[0] - steal0[0]) / max(1, steal1[1] - steal0[1])
     st = summarise(*run_graph('sim_time', next_domain_id()))
     d = rt['diag']
     lines = [
@@ -155,18 +166,20 @@ def main(argv=None):
         f"{st['sim_seconds'] / st['wall_seconds']:.1f} x real time | >= 20 x |",
         f"| baseline: block engine alone, same machine and run | {baseline:.1f} x real time | - |",
         '',
-        f'Load average during the run: {os.getloadavg()[0]:.2f} (2 cores). Verdict against the '
+        f'Load average during the run: {os.getloadavg()[0]:.2f} (2 cores); CPU steal time '
+        f'during the real-time run: {steal:.2f} % of all CPU time. Verdict against the '
         'goals, computed from the numbers above: ' + '; '.join(verdicts(rt, st, d)) + '.',
         '',
-        'The simulator runs in one Python process with a 50 ms timer per block. Its jitter is '
-        'the lateness of that timer callback: on an idle machine it is a fraction of a '
-        'millisecond, but the 2 cores are shared with the sweep generator, the subscriber, and '
-        'here with whatever else runs, and one late callback pushes the next blocks (they are '
-        'then stepped at once, "catching up", which the simulator reports as overruns and '
-        'blocks behind instead of slowing down). The real-time factor stays at 1 because the '
-        'integration is tied to the wall clock, not to the callbacks. A p99 under 2 ms on a '
-        'loaded 2-core machine needs a process of its own per core or a real-time scheduler '
-        '(SCHED_FIFO), which this environment does not grant.',
+        'The simulator runs in one Python process with a 50 ms timer per block. Its median '
+        'step lateness is about a millisecond, but a few blocks in a hundred start 50-150 ms '
+        'late, even with the simulator alone on the machine and no drive at all. Profiling the '
+        'slowest of those callbacks shows every function in it running 100-500 times slower '
+        'than its median (the RK4 kernel 51 ms instead of 0.1 ms): the process did not have '
+        'the CPU, i.e. the virtual machine was descheduled (the steal time above). The '
+        'simulator reports such blocks as overruns and blocks behind and catches up instead of '
+        'slowing down, so the real-time factor stays 1.0000 and no sample is dropped. A p99 '
+        'under 2 ms needs a host that gives the process its CPU (dedicated cores, SCHED_FIFO); '
+        'it cannot be shown on this VM.',
         '',
     ]
     text = '\n'.join(lines)

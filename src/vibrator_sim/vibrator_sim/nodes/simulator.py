@@ -13,6 +13,7 @@ any lag; ``sim_time`` advances in lock-step with the drive (only as far as drive
 and publishes ``/clock``, so the same drive always gives bit-identical outputs. The numerics
 are :class:`vibrator_sim.realtime.engine.SimulationEngine`.
 """
+import gc
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -92,6 +93,11 @@ class SimulatorNode(Node):
             self.origin = math.floor(self._now() * self.engine.rate) / self.engine.rate
             self.create_timer(p['state.block_period'], self.real_time_callback)
         self.create_timer(DIAGNOSTICS_PERIOD, self.diagnostics_callback, clock=STEADY)
+        # Move everything imported so far (numpy, scipy, numba, rclpy: about a million
+        # objects) out of the cyclic collector's view: a full collection over them took
+        # tens of milliseconds and showed up as step jitter.
+        gc.collect()
+        gc.freeze()
         self.get_logger().info(
             f"TDOF vibrator simulator: model {p['model']}, {p['internal_rate']:g} Hz x "
             f"{p['substeps']} substeps, clock {p['clock_mode']}, zs2 = {self.plant.zs2:.6g} m, "
