@@ -33,12 +33,14 @@ def test_every_figure_has_a_complete_strict_json_record(quick_run):
 
 
 def test_every_figure_wrote_a_png(quick_run):
-    _, recs = quick_run
+    out, recs = quick_run
     for fig, rec in recs.items():
-        with open(rec['png'], 'rb') as stream:
+        assert rec['png'] == os.path.basename(rec['png']), 'records name the PNG beside them'
+        png = os.path.join(out, rec['png'])
+        with open(png, 'rb') as stream:
             head = stream.read(8)
-        assert head == PNG_MAGIC, f'fig {fig}: {rec["png"]} is not a PNG'
-        assert os.path.getsize(rec['png']) > 10_000
+        assert head == PNG_MAGIC, f'fig {fig}: {png} is not a PNG'
+        assert os.path.getsize(png) > 10_000
 
 
 def test_check_record_names_the_missing_key():

@@ -56,7 +56,7 @@ def run(args):
     with tqdm(total=total, desc='free vibration', unit='run') as bar:
         result = fv.study(args.n, u=u, r=r, models=models, points=args.points, tol=args.tol,
                           periods=args.periods, steps=args.steps, progress=bar)
-    result['config'] = os.path.abspath(args.config)
+    result['config'] = os.path.basename(args.config)   # no machine paths in the results
     result['elapsed_s'] = time.perf_counter() - t0
     for case in result['cases']:
         case['paper_A_max'] = PAPER_A_MAX.get(case['n'])

@@ -10,18 +10,9 @@ import time
 
 
 def _default_config():
-    """The installed ``field_test.yaml``; the source tree's copy without an ament index.
-
-    ``vibrator_sim.params.defaults.config_dir`` raises OSError (not LookupError) when
-    ``AMENT_PREFIX_PATH`` is unset, so that case falls back here to the checkout's file.
-    """
+    """The installed ``field_test.yaml`` (the source tree's copy without an ament index)."""
     from vibrator_sim.params.defaults import config_path
-    try:
-        return config_path('field_test.yaml')
-    except OSError:
-        import vibrator_sim
-        return os.path.normpath(os.path.join(os.path.dirname(vibrator_sim.__file__), '..',
-                                             'config', 'field_test.yaml'))
+    return config_path('field_test.yaml')
 
 
 def add_arguments(parser):

@@ -97,7 +97,8 @@ def _base_record(fig, pre_name, models, sp, parameters, numerics, results, claim
                  elapsed, png):
     return {'figure': fig, 'title': TITLES[fig], 'preset': pre_name, 'models': list(models),
             'study': sp, 'parameters': parameters, 'numerics': numerics, 'results': results,
-            'claims': claims, 'discussion': discussion, 'elapsed_s': elapsed, 'png': png}
+            'claims': claims, 'discussion': discussion, 'elapsed_s': elapsed,
+            'png': os.path.basename(png)}   # beside the record, wherever it is moved
 
 
 def _fig8(sp, pre, pre_name, out_dir, show):

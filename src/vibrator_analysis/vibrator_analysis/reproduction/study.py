@@ -21,6 +21,7 @@ same structure at small sizes (tests, smoke runs) and is not meant to be quoted.
 """
 import copy
 import logging
+import os
 
 import numpy as np
 
@@ -154,7 +155,7 @@ def study_parameters(config_path):
     return {'u': v['u'], 'r': v['r'],
             'field': {'n': v['n'], 'xi1': v['xi1'], 'xi2': v['xi2'], 'Y': v['Y']},
             'xi1': XI1_STUDY, 'xi2': XI2_STUDY, 'Y_low': v['Y'], 'Y_high': Y_HIGH,
-            'config': str(config_path)}
+            'config': os.path.basename(str(config_path))}   # no machine paths in records
 
 
 def fig9_damping(sp):
