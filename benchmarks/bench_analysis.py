@@ -30,6 +30,7 @@ ROOT = os.path.dirname(HERE)
 sys.path[:0] = [os.path.join(ROOT, 'src', 'vibrator_sim'),
                 os.path.join(ROOT, 'src', 'vibrator_analysis')]
 
+from perf_docs import replace_section  # noqa: E402
 from vibrator_analysis.bifurcation import orbit_diagram  # noqa: E402
 from vibrator_analysis.periodicity import detect_period  # noqa: E402
 from vibrator_analysis.reproduction.orbits import CHAOS, TRAPPED, classify  # noqa: E402
@@ -304,18 +305,6 @@ def render(store):
                       f"sample, their periods are {', '.join(str(v) for v in rc)} (0 = none "
                       f"found): {verdict}."]
     return '\n'.join(lines) + '\n'
-
-
-def replace_section(path, text):
-    """Replace (or append) the ``## Nonlinear analysis`` section of a markdown file."""
-    old = open(path, encoding='utf-8').read() if os.path.exists(path) else '# Performance\n'
-    pattern = re.compile(r'^## Nonlinear analysis\n.*?(?=^## |\Z)', re.S | re.M)
-    if pattern.search(old):
-        new = pattern.sub(lambda _: text + '\n', old, count=1)
-    else:
-        new = old.rstrip('\n') + '\n\n' + text
-    with open(path, 'w', encoding='utf-8') as stream:
-        stream.write(new)
 
 
 if __name__ == '__main__':

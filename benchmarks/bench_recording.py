@@ -24,6 +24,7 @@ import psutil
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'tests'))
 
+from perf_docs import replace_section  # noqa: E402
 from ros_harness import executable, next_domain_id  # noqa: E402
 
 SECTION = '## Recording and visualisation'
@@ -122,16 +123,7 @@ def main(argv=None):
     text = '\n'.join(lines)
     print(text)
     if args.write_docs:
-        with open(args.write_docs, encoding='utf-8') as f:
-            doc = f.read()
-        if SECTION in doc:
-            start_ = doc.index(SECTION)
-            nxt = doc.find('\n## ', start_ + len(SECTION))
-            doc = doc[:start_] + text + ('\n' + doc[nxt + 1:] if nxt >= 0 else '')
-        else:
-            doc = doc.rstrip('\n') + '\n\n' + text
-        with open(args.write_docs, 'w', encoding='utf-8') as f:
-            f.write(doc)
+        replace_section(args.write_docs, text)
     return 0
 
 
