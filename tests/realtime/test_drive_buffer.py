@@ -77,6 +77,13 @@ def test_bad_blocks_are_rejected_with_a_reason(t0, rate, force, reason):
     assert not b.active and b.available(1) is False
 
 
+def test_per_sample_arrays_must_match_the_force():
+    b = DriveBuffer(RATE)
+    r = b.insert(0.0, RATE, [1.0, 2.0, 3.0], companions=([10.0, 11.0], []))
+    assert not r.accepted and r.reason.startswith('shape') and b.counters.rejected_blocks == 1
+    assert b.insert(0.0, RATE, [1.0, 2.0], companions=([10.0, 11.0], [])).accepted
+
+
 @pytest.mark.parametrize('policy,expected', [('zero', 0.0), ('hold', 7.0)])
 def test_gap_policy_fills_and_counts_only_inside_a_stream(policy, expected):
     b = DriveBuffer(RATE, gap_policy=policy)

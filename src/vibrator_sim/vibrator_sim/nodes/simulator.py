@@ -118,16 +118,10 @@ class SimulatorNode(Node):
             if self.origin is None:
                 self.origin = self._now()
             t0 -= self.origin
-        n = len(msg.force)
-        if (len(msg.frequency) not in (0, n)) or (len(msg.phase) not in (0, n)):
-            result = self.engine.buffer._reject(
-                f'shape: frequency/phase length {len(msg.frequency)}/{len(msg.phase)} '
-                f'!= force length {n}')
-        else:
-            result = self.engine.submit(
-                t0, msg.sample_rate, np.asarray(msg.force), sweep_id=msg.sweep_id,
-                ends_stream=msg.status in (DriveBlock.STATUS_END, DriveBlock.STATUS_IDLE),
-                first_sample_index=msg.first_sample_index)
+        result = self.engine.submit(
+            t0, msg.sample_rate, np.asarray(msg.force), sweep_id=msg.sweep_id,
+            ends_stream=msg.status in (DriveBlock.STATUS_END, DriveBlock.STATUS_IDLE),
+            first_sample_index=msg.first_sample_index, companions=(msg.frequency, msg.phase))
         if not result.accepted:
             self.get_logger().warning(f'rejected DriveBlock (sweep {msg.sweep_id}, index '
                                       f'{msg.first_sample_index}): {result.reason}',

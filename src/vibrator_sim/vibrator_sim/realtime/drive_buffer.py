@@ -105,8 +105,11 @@ class DriveBuffer:
         return InsertResult(False, reason)
 
     def insert(self, t0, sample_rate, force, *, sweep_id=0, ends_stream=False,
-               first_sample_index=None):
+               first_sample_index=None, companions=()):
         """Place one block; ``t0`` is its first sample's time relative to index 0 [s].
+
+        ``companions`` are per-sample arrays sent with the force (frequency, phase): each
+        must be empty or as long as ``force``.
 
         Returns
         -------
@@ -115,6 +118,10 @@ class DriveBuffer:
         force = np.asarray(force, dtype=float)
         if force.ndim != 1 or force.size == 0:
             return self._reject(f'shape: force must be a non-empty 1-D array, got {force.shape}')
+        lengths = [len(c) for c in companions]
+        if any(n not in (0, force.size) for n in lengths):
+            return self._reject(f'shape: per-sample array lengths {lengths} != force length '
+                                f'{force.size}')
         if not (isinstance(sample_rate, (int, float)) and math.isfinite(sample_rate)
                 and sample_rate > 0):
             return self._reject(f'sample_rate: {sample_rate!r} Hz must be finite and > 0')
