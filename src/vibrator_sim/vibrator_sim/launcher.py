@@ -118,7 +118,8 @@ def _node_command(body, variables):
     on_exit = body.get('on_exit', '')
     if on_exit not in ('', 'shutdown'):
         raise LaunchError(f'node {body.get("name")!r}: unsupported on_exit {on_exit!r}')
-    return {'name': body.get('name', exe), 'cmd': cmd + ros, 'shutdown_on_exit': bool(on_exit)}
+    return {'name': body.get('name', exe), 'cmd': cmd + ros, 'shutdown_on_exit': bool(on_exit),
+            'temp_files': [ros[-1]] if inline else []}
 
 
 def _inline_params_file(node_name, params):
@@ -187,6 +188,11 @@ def launch(path, overrides=None, log=print):
         _stop(procs)
         for s, handler in old.items():
             signal.signal(s, handler)
+        for path in (f for node in nodes for f in node['temp_files']):
+            try:
+                os.remove(path)
+            except OSError:
+                pass
     codes = {name: p.returncode for name, p in procs.items()}
     for name, code in codes.items():
         log(f'[launch] {name} exited with code {code}')
